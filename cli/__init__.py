@@ -1,0 +1,1 @@
+"""gaitsim's command line (installed as the package ``gaitsim_cli``); a thin layer over ``gaitsim``."""
