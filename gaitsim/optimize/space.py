@@ -1,0 +1,57 @@
+"""The search space: 37 controller parameters and 12 initial-state values, seen by CMA-ES as a unit cube.
+
+Each parameter's bound range maps onto [0, 1], so one step size means the same fraction of every
+range. Only the optimizer sees these unit coordinates; everything stored or evaluated is the
+parameter vector itself (float64), so a replay uses exactly what was evaluated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitsim.control import CONTROL_PARAMS
+from gaitsim.initial_state import INIT_STATE_PARAMS
+from gaitsim.params import ParamTable
+
+N_CONTROL = len(CONTROL_PARAMS)
+N_INIT = len(INIT_STATE_PARAMS)
+
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """Concatenated controller + initial-state tables with unit-cube transforms."""
+
+    control: ParamTable = CONTROL_PARAMS
+    init: ParamTable = INIT_STATE_PARAMS
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.concatenate([self.control.lower, self.init.lower])
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.concatenate([self.control.upper, self.init.upper])
+
+    @property
+    def dim(self) -> int:
+        return len(self.control) + len(self.init)
+
+    def to_unit(self, params: np.ndarray, init_state: np.ndarray) -> np.ndarray:
+        x = np.concatenate([np.asarray(params, float), np.asarray(init_state, float)])
+        return (x - self.lower) / (self.upper - self.lower)
+
+    def from_unit(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Unit-cube point (49,) -> (controller params (37,), initial state (12,)), clipped to bounds."""
+        z = np.clip(np.asarray(z, dtype=float), 0.0, 1.0)
+        x = self.lower + z * (self.upper - self.lower)
+        return x[: len(self.control)].copy(), x[len(self.control) :].copy()
+
+    def random_start(self, rng: np.random.Generator, spread: float = 1.0) -> np.ndarray:
+        """A uniform random unit-cube point from the central ``spread`` fraction of each range."""
+        return 0.5 + spread * (rng.random(self.dim) - 0.5)
+
+    def contains(self, params: np.ndarray, init_state: np.ndarray) -> bool:
+        z = self.to_unit(params, init_state)
+        return bool(np.all(z >= 0.0) and np.all(z <= 1.0))

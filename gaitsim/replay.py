@@ -1,0 +1,121 @@
+"""Simulate a stored solution again: the engine of ``gaitsim replay`` and ``gaitsim demo``.
+
+A solution (or results) file holds the controller parameters, initial state and scenario; replaying
+it with recording gives the full time series as a results file. Overrides (horizon, weakness,
+target speed) make a new scenario from the stored one, so the new file records what was run.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from gaitsim.errors import ConfigError, InputFileError
+from gaitsim.results import Results, read_results, write_results
+from gaitsim.rollout import EpisodeOutcome, model_for, run_episode
+from gaitsim.scenario import Scenario, scenario_from_toml
+
+
+def contact_events(time: np.ndarray, vertical: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """Foot strikes (load rises above ``threshold``) and foot offs (falls below), in s.
+
+    The first sample is not an event: a foot already loaded at t = 0 did not strike then.
+    """
+    on = vertical > threshold
+    rising = np.flatnonzero(~on[:-1] & on[1:]) + 1
+    falling = np.flatnonzero(on[:-1] & ~on[1:]) + 1
+    return time[rising], time[falling]
+
+
+def outcome_to_results(
+    scenario: Scenario,
+    params: np.ndarray,
+    init_state: np.ndarray,
+    outcome: EpisodeOutcome,
+    *,
+    optimization: dict[str, np.ndarray] | None = None,
+    provenance: dict | None = None,
+) -> Results:
+    """Package a recorded episode as :class:`Results`."""
+    gm = model_for(scenario)
+    tr = outcome.trajectory
+    events: dict[str, np.ndarray] = {}
+    if tr is not None:
+        thr = scenario.reward.contact_threshold * gm.body_weight
+        for s, side in enumerate(("r", "l")):
+            strikes, offs = contact_events(tr.time, tr.grf[:, s, 1], thr)
+            events[f"foot_strike_{side}"] = strikes
+            events[f"foot_off_{side}"] = offs
+    reward = dict(outcome.weighted)
+    reward.update({f"raw_{k}": v for k, v in outcome.terms.as_dict().items()})
+    reward["total"] = outcome.reward
+    return Results(
+        scenario_toml=scenario.to_toml(),
+        seed=scenario.optimizer.seed,
+        params=np.asarray(params, dtype=np.float64),
+        init_state=np.asarray(init_state, dtype=np.float64),
+        target_speed=None if scenario.task.free_speed else scenario.task.target_speed,
+        weakness=dict(scenario.model.weakness),
+        fell=outcome.fell,
+        fall_reason=outcome.fall_reason,
+        duration=outcome.duration,
+        body_mass=gm.body_mass,
+        body_weight=gm.body_weight,
+        muscle_names=tuple(m.name for m in gm.muscles),
+        reward=reward,
+        trajectory=tr,
+        events=events,
+        optimization=optimization or {},
+        provenance=provenance or {},
+    )
+
+
+def replay(
+    solution: str | Path,
+    *,
+    duration: float | None = None,
+    weakness: dict[str, float] | None = None,
+    target_speed: float | None = None,
+) -> Results:
+    """Simulate a stored solution again (no optimization), with optional overrides."""
+    src = read_results(solution)
+    try:
+        scenario = scenario_from_toml(src.scenario_toml, source=str(solution))
+    except ConfigError as exc:
+        raise InputFileError(f"stored scenario is invalid ({exc.problem})", solution) from None
+    overrides: dict = {}
+    if duration is not None:
+        overrides["task"] = {"duration": float(duration)}
+    if target_speed is not None:
+        overrides.setdefault("task", {})["target_speed"] = float(target_speed)
+    if weakness is not None:
+        overrides["model"] = {"weakness": dict(weakness)}
+    if overrides:
+        scenario = scenario.replace(**overrides)
+    outcome = run_episode(scenario, src.params, src.init_state, record=True)
+    provenance = {"kind": "replay", "solution": str(solution), "solution_provenance": src.provenance}
+    res = outcome_to_results(scenario, src.params, src.init_state, outcome, provenance=provenance)
+    res.seed = src.seed
+    return res
+
+
+def replay_file(solution: str | Path, out: str | Path, *, duration: float | None = None) -> Path:
+    """Replay ``solution`` and write its results file to ``out`` (used by ``gaitsim demo``)."""
+    return write_results(out, replay(solution, duration=duration))
+
+
+def solution_summary(res: Results) -> dict:
+    """A small JSON-able summary of a results file (for --json output)."""
+    return {
+        "fell": res.fell,
+        "fall_reason": res.fall_reason,
+        "duration_s": res.duration,
+        "reward": res.reward.get("total"),
+        "target_speed_m_s": res.target_speed if res.target_speed is not None else "free",
+        "weakness": res.weakness,
+        "seed": res.seed,
+        "events": {k: len(v) for k, v in res.events.items()},
+        "provenance": json.loads(json.dumps(res.provenance)),
+    }

@@ -1,0 +1,293 @@
+"""gaitsim results files (HDF5): the one format between simulation, analysis and reports.
+
+The layout is documented in ``docs/results-schema.md`` and checked by ``tests/test_results.py``.
+A *solution file* is the same format holding only the root attributes and ``solution/`` (parameters,
+initial state, scenario): what ``reference_data/solutions/`` ships and ``gaitsim replay`` reads.
+Parameters are stored as float64 exactly as evaluated, so a replay reproduces the run bit for bit
+(the dynamics are chaotic: a 1e-16 change can turn a walk into a fall).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+import gaitsim
+from gaitsim.atomic import atomic_path
+from gaitsim.errors import InputFileError
+from gaitsim.gaitdata import GaitTrial
+
+SCHEMA_VERSION = 1
+COORDINATE_NAMES: tuple[str, ...] = (
+    "pelvis_tx",
+    "pelvis_ty",
+    "pelvis_tilt",
+    "hip_flexion_r",
+    "knee_angle_r",
+    "ankle_angle_r",
+    "hip_flexion_l",
+    "knee_angle_l",
+    "ankle_angle_l",
+)
+JOINT_KEYS: tuple[str, ...] = ("hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l")
+EVENT_NAMES: tuple[str, ...] = ("foot_strike_r", "foot_off_r", "foot_strike_l", "foot_off_l")
+_RAD2DEG = 180.0 / np.pi
+
+
+@dataclass
+class Trajectory:
+    """Time series recorded at the control interval.
+
+    Shapes: ``time`` (T,) s; ``qpos``/``qvel`` (T, 9) OpenSim coordinates (m, rad; OpenSim signs) in
+    :data:`COORDINATE_NAMES` order; ``grf`` (T, 2, 2) [side right/left, (fore-aft, vertical)] N;
+    ``excitation``/``activation`` (T, 18) in [0, 1]; ``force`` (T, 18) muscle tension, N (>= 0).
+    """
+
+    time: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    grf: np.ndarray
+    excitation: np.ndarray
+    activation: np.ndarray
+    force: np.ndarray
+
+    def clinical_angles(self) -> dict[str, np.ndarray]:
+        """Sagittal angles in degrees with clinical signs (flexion/dorsiflexion/anterior tilt +)."""
+        q = self.qpos * _RAD2DEG
+        i = {n: k for k, n in enumerate(COORDINATE_NAMES)}
+        out = {"pelvis_tilt": -q[:, i["pelvis_tilt"]]}
+        for s in ("r", "l"):
+            out[f"hip_{s}"] = q[:, i[f"hip_flexion_{s}"]]
+            out[f"knee_{s}"] = -q[:, i[f"knee_angle_{s}"]]
+            out[f"ankle_{s}"] = q[:, i[f"ankle_angle_{s}"]]
+        return out
+
+
+@dataclass
+class Results:
+    """One simulated (and possibly optimized) walk; see docs/results-schema.md."""
+
+    scenario_toml: str
+    seed: int
+    params: np.ndarray  #: (37,) normalized controller parameters
+    init_state: np.ndarray  #: (12,) initial-state values (osim-rl INIT_POSE order, m/s, m, rad)
+    target_speed: float | None  #: m/s, None = free speed
+    weakness: dict[str, float] = field(default_factory=dict)
+    fell: bool = False
+    fall_reason: str = ""
+    duration: float = 0.0  #: simulated time before the end or the fall (s)
+    body_mass: float = 0.0  #: kg
+    body_weight: float = 0.0  #: N
+    muscle_names: tuple[str, ...] = ()
+    reward: dict[str, float] = field(default_factory=dict)  #: components and "total"
+    trajectory: Trajectory | None = None
+    events: dict[str, np.ndarray] = field(default_factory=dict)
+    optimization: dict[str, np.ndarray] = field(default_factory=dict)  #: per generation: best, mean, ...
+    gaitsim_version: str = gaitsim.__version__
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+
+def write_results(path: str | Path, res: Results) -> Path:
+    """Write ``res`` atomically; an existing file at ``path`` survives any failure."""
+    path = Path(path)
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        a = f.attrs
+        a["schema_version"] = SCHEMA_VERSION
+        a["gaitsim_version"] = res.gaitsim_version
+        a["scenario"] = res.scenario_toml
+        a["seed"] = int(res.seed)
+        a["target_speed"] = "free" if res.target_speed is None else float(res.target_speed)
+        a["weakness"] = json.dumps(res.weakness, sort_keys=True)
+        a["fell"] = bool(res.fell)
+        a["fall_reason"] = res.fall_reason
+        a["duration"] = float(res.duration)
+        a["body_mass"] = float(res.body_mass)
+        a["body_weight"] = float(res.body_weight)
+        a["provenance"] = json.dumps(res.provenance, sort_keys=True)
+        a["units"] = (
+            "SI: s, m, m/s, N; angles in deg with clinical signs (hip flexion +, knee flexion +, "
+            "ankle dorsiflexion +, pelvis anterior tilt +); state/qpos in OpenSim units and signs"
+        )
+        sol = f.create_group("solution")
+        sol.create_dataset("params", data=np.asarray(res.params, dtype=np.float64))
+        sol.create_dataset("init_state", data=np.asarray(res.init_state, dtype=np.float64))
+        rew = f.create_group("reward")
+        for k, v in res.reward.items():
+            rew.attrs[k] = float(v)
+        if res.optimization:
+            opt = f.create_group("optimization")
+            for k, v in res.optimization.items():
+                opt.create_dataset(k, data=np.asarray(v))
+        if res.trajectory is not None:
+            _write_trajectory(f, res)
+    return path
+
+
+def _write_trajectory(f: h5py.File, res: Results) -> None:
+    tr = res.trajectory
+    assert tr is not None
+    opts = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+    t = f.create_dataset("time", data=tr.time, **opts)
+    t.attrs["unit"] = "s"
+    i = {n: k for k, n in enumerate(COORDINATE_NAMES)}
+    pel = f.create_group("pelvis")
+    for name, data, unit in (
+        ("tx", tr.qpos[:, i["pelvis_tx"]], "m, forward +"),
+        ("ty", tr.qpos[:, i["pelvis_ty"]], "m, height of the pelvis origin above ground"),
+        ("tilt", -tr.qpos[:, i["pelvis_tilt"]] * _RAD2DEG, "deg, anterior tilt +"),
+        ("vx", tr.qvel[:, i["pelvis_tx"]], "m/s, forward +"),
+    ):
+        pel.create_dataset(name, data=data, **opts).attrs["unit"] = unit
+    joints = f.create_group("joints")
+    angles = tr.clinical_angles()
+    words = {"hip": "flexion +", "knee": "flexion +", "ankle": "dorsiflexion +"}
+    for key in JOINT_KEYS:
+        ds = joints.create_dataset(key, data=angles[key], **opts)
+        ds.attrs["unit"] = f"deg, {words[key.split('_')[0]]}"
+    grf = f.create_group("grf")
+    for s, side in enumerate(("right", "left")):
+        ds = grf.create_dataset(side, data=tr.grf[:, s, :], **opts)
+        ds.attrs["columns"] = ["fore_aft", "vertical"]
+        ds.attrs["unit"] = "N, ground on foot; fore-aft + forward, vertical + up"
+    mus = f.create_group("muscles")
+    mus.attrs["names"] = list(res.muscle_names)
+    for name, data, unit in (
+        ("excitation", tr.excitation, "1 (0..1)"),
+        ("activation", tr.activation, "1 (0..1)"),
+        ("force", tr.force, "N, tension +"),
+    ):
+        ds = mus.create_dataset(name, data=data, **opts)
+        ds.attrs["unit"] = unit
+        ds.attrs["names"] = list(res.muscle_names)
+    ev = f.create_group("events")
+    ev.attrs["unit"] = "s"
+    for name in EVENT_NAMES:
+        ev.create_dataset(name, data=np.asarray(res.events.get(name, []), dtype=float))
+    st = f.create_group("state")
+    st.attrs["names"] = list(COORDINATE_NAMES)
+    st.create_dataset("qpos", data=tr.qpos, **opts).attrs["unit"] = "OpenSim coordinates: m, rad"
+    st.create_dataset("qvel", data=tr.qvel, **opts).attrs["unit"] = "OpenSim speeds: m/s, rad/s"
+
+
+def _open(path: str | Path) -> h5py.File:
+    path = Path(path)
+    if not path.exists():
+        raise InputFileError("file not found", path)
+    try:
+        f = h5py.File(path, "r")
+    except OSError:
+        raise InputFileError("not an HDF5 file (expected a gaitsim results file)", path) from None
+    version = f.attrs.get("schema_version")
+    if version is None or "solution" not in f:
+        f.close()
+        raise InputFileError("HDF5 file is not a gaitsim results file (no schema_version/solution)", path)
+    if int(version) > SCHEMA_VERSION:
+        f.close()
+        raise InputFileError(
+            f"written with results schema {int(version)}, newer than this gaitsim reads "
+            f"({SCHEMA_VERSION}); upgrade gaitsim",
+            path,
+        )
+    return f
+
+
+def _str(v: Any) -> str:
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def read_results(path: str | Path) -> Results:
+    """Read a results or solution file; errors are one-line :class:`InputFileError`."""
+    try:
+        with _open(path) as f:
+            return _read(f)
+    except InputFileError:
+        raise
+    except (KeyError, OSError, ValueError, TypeError) as exc:
+        raise InputFileError(f"damaged or incomplete results file ({exc})", path) from None
+
+
+def _read(f: h5py.File) -> Results:
+    a = f.attrs
+    ts = a.get("target_speed", "free")
+    target = None if _str(ts) == "free" else float(ts)
+    res = Results(
+        scenario_toml=_str(a["scenario"]),
+        seed=int(a["seed"]),
+        params=np.asarray(f["solution/params"][()], dtype=np.float64),
+        init_state=np.asarray(f["solution/init_state"][()], dtype=np.float64),
+        target_speed=target,
+        weakness=json.loads(_str(a.get("weakness", "{}"))),
+        fell=bool(a.get("fell", False)),
+        fall_reason=_str(a.get("fall_reason", "")),
+        duration=float(a.get("duration", 0.0)),
+        body_mass=float(a.get("body_mass", 0.0)),
+        body_weight=float(a.get("body_weight", 0.0)),
+        gaitsim_version=_str(a.get("gaitsim_version", "")),
+        provenance=json.loads(_str(a.get("provenance", "{}"))),
+    )
+    if "reward" in f:
+        res.reward = {k: float(v) for k, v in f["reward"].attrs.items()}
+    if "optimization" in f:
+        res.optimization = {k: f["optimization"][k][()] for k in f["optimization"]}
+    if "state" in f:
+        res.muscle_names = tuple(_str(n) for n in f["muscles"].attrs["names"])
+        tr = Trajectory(
+            time=f["time"][()],
+            qpos=f["state/qpos"][()],
+            qvel=f["state/qvel"][()],
+            grf=np.stack([f["grf/right"][()], f["grf/left"][()]], axis=1),
+            excitation=f["muscles/excitation"][()],
+            activation=f["muscles/activation"][()],
+            force=f["muscles/force"][()],
+        )
+        res.trajectory = tr
+        res.events = {k: f["events"][k][()] for k in f["events"]}
+    return res
+
+
+def load_trial(path: str | Path) -> GaitTrial:
+    """A results file as a :class:`GaitTrial` (the shape analysis and reports consume)."""
+    res = read_results(path)
+    if res.trajectory is None:
+        raise InputFileError(
+            "solution file without time series; run `gaitsim replay` on it to simulate one", path
+        )
+    tr = res.trajectory
+    return GaitTrial(
+        source=str(path),
+        kind="simulation",
+        time=tr.time,
+        angles=tr.clinical_angles(),
+        events={k: np.asarray(v, dtype=float) for k, v in res.events.items()},
+        grf_time=tr.time,
+        grf={"right": tr.grf[:, 0, :], "left": tr.grf[:, 1, :]},
+        excitation_names=res.muscle_names,
+        excitations=tr.excitation,
+        body_mass=res.body_mass or None,
+        speed=_mean_speed(tr),
+        meta={
+            "target_speed": res.target_speed,
+            "weakness": res.weakness,
+            "fell": res.fell,
+            "fall_reason": res.fall_reason,
+            "scenario": res.scenario_toml,
+            "seed": res.seed,
+            "gaitsim_version": res.gaitsim_version,
+            "reward": res.reward,
+            "optimization": res.optimization,
+        },
+    )
+
+
+def _mean_speed(tr: Trajectory) -> float | None:
+    """Mean forward speed (m/s) over the second half of the walk (the start is a transient)."""
+    if tr.time.size < 4:
+        return None
+    half = tr.time.size // 2
+    dt = tr.time[-1] - tr.time[half]
+    return float((tr.qpos[-1, 0] - tr.qpos[half, 0]) / dt) if dt > 0 else None

@@ -1,0 +1,174 @@
+"""Run one controlled walk: model + reflex controller + reward, optionally recording time series.
+
+This is the objective CMA-ES calls (through an executor) and the engine of ``gaitsim replay``.
+The loop is the project's hot path: per 0.01 s it reads sensors, runs the reflexes, accounts the
+reward and hands excitations to MuJoCo; keep anything else out of it.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gaitsim.control import ReflexController, SensorAdapter
+from gaitsim.model import GaitModel, build_model
+from gaitsim.results import Trajectory
+from gaitsim.reward import PaperReward, RewardTerms
+from gaitsim.scenario import Scenario
+from gaitsim.sim import Episode
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_model(weakness: tuple[tuple[str, float], ...], timestep: float) -> GaitModel:
+    return build_model(dict(weakness) or None, timestep=timestep or None)
+
+
+def model_for(scenario: Scenario) -> GaitModel:
+    """The compiled model of a scenario, built once per process (compilation costs ~0.1 s)."""
+    return _cached_model(tuple(sorted(scenario.model.weakness.items())), scenario.model.timestep)
+
+
+@dataclass
+class EpisodeOutcome:
+    """What one walk achieved."""
+
+    reward: float
+    terms: RewardTerms
+    weighted: dict[str, float]
+    duration: float  #: s simulated before the end or the fall
+    distance: float  #: m, forward displacement of the pelvis
+    fell: bool
+    fall_reason: str
+    step_times: list[float] = field(default_factory=list)
+    trajectory: Trajectory | None = None
+
+    @property
+    def speed(self) -> float:
+        """Mean forward speed (m/s) over the episode."""
+        return self.distance / self.duration if self.duration > 0 else 0.0
+
+
+class _Recorder:
+    """Preallocated time-series buffers, filled once per control step."""
+
+    def __init__(self, n: int, gm: GaitModel) -> None:
+        nm = gm.model.nu
+        self.time = np.zeros(n)
+        self.qpos = np.zeros((n, 9))
+        self.qvel = np.zeros((n, 9))
+        self.grf = np.zeros((n, 2, 2))
+        self.excitation = np.zeros((n, nm))
+        self.activation = np.zeros((n, nm))
+        self.force = np.zeros((n, nm))
+        self.k = 0
+        self._qa = np.array([gm.qpos_adr[c] for c in _COORDS])
+        self._va = np.array([gm.qvel_adr[c] for c in _COORDS])
+
+    def record(self, ep: Episode, excitation: np.ndarray) -> None:
+        k, d = self.k, ep.data
+        self.time[k] = ep.time
+        self.qpos[k] = d.qpos[self._qa]
+        self.qvel[k] = d.qvel[self._va]
+        self.grf[k] = ep.gm.foot_grf(d)
+        self.excitation[k] = excitation
+        self.activation[k] = d.act
+        self.force[k] = -d.actuator_force
+        self.k += 1
+
+    def trajectory(self) -> Trajectory:
+        k = self.k
+        return Trajectory(
+            time=self.time[:k].copy(),
+            qpos=self.qpos[:k].copy(),
+            qvel=self.qvel[:k].copy(),
+            grf=self.grf[:k].copy(),
+            excitation=self.excitation[:k].copy(),
+            activation=self.activation[:k].copy(),
+            force=self.force[:k].copy(),
+        )
+
+
+_COORDS = (
+    "pelvis_tx",
+    "pelvis_ty",
+    "pelvis_tilt",
+    "hip_flexion_r",
+    "knee_angle_r",
+    "ankle_angle_r",
+    "hip_flexion_l",
+    "knee_angle_l",
+    "ankle_angle_l",
+)
+
+
+def run_episode(
+    scenario: Scenario,
+    params: np.ndarray,
+    init_state: np.ndarray,
+    *,
+    record: bool = False,
+    duration: float | None = None,
+    gm: GaitModel | None = None,
+) -> EpisodeOutcome:
+    """Simulate one walk of ``scenario`` with controller ``params`` (37,) from ``init_state`` (12,).
+
+    ``duration`` overrides the scenario's horizon (s). Deterministic: the same inputs give the same
+    outcome bit for bit.
+    """
+    gm = gm or model_for(scenario)
+    task = scenario.task
+    horizon = task.duration if duration is None else float(duration)
+    ep = Episode(gm, control_dt=task.control_dt, fall_height=task.fall_height)
+    adapter = SensorAdapter(gm)
+    ctrl = ReflexController(np.asarray(params, dtype=float), delays=scenario.controller.delays)
+    reward = PaperReward(scenario.reward, target_speed=task.target_speed, dt=ep.control_dt)
+    bw = gm.body_weight
+    n_steps = int(round(horizon / ep.control_dt))
+    rec = _Recorder(n_steps + 1, gm) if record else None
+
+    ep.reset(init_state)
+    obs = adapter.read(ep.data)
+    ctrl.reset(obs)
+    u = ctrl.step(obs)
+    ep.set_activation(u)
+    reward.reset(gm.foot_grf(ep.data)[:, 1] / bw)
+    if rec is not None:
+        rec.record(ep, u)
+    x0 = ep.forward_position
+
+    reason: str | None = None
+    for _ in range(n_steps):
+        reason = ep.step(u)
+        if reason is not None:
+            break
+        obs = adapter.read(ep.data)
+        reward.update(
+            time=ep.time,
+            forward_velocity=ep.forward_velocity,
+            pelvis_tilt=ep.pelvis_tilt,
+            excitation=u,
+            loads=gm.foot_grf(ep.data)[:, 1] / bw,
+            foot_x=ep.foot_x(),
+        )
+        u = ctrl.step(obs)
+        if rec is not None:
+            rec.record(ep, u)
+
+    survived = ep.time if reason is None else ep.time - ep.control_dt
+    distance = ep.forward_position - x0
+    if not np.isfinite(distance):
+        distance = 0.0
+    free = task.free_speed
+    return EpisodeOutcome(
+        reward=reward.total(free_speed=free),
+        terms=reward.terms,
+        weighted=reward.terms.weighted(scenario.reward, free_speed=free),
+        duration=survived,
+        distance=float(distance),
+        fell=reason is not None,
+        fall_reason=reason or "",
+        step_times=list(reward.step_times),
+        trajectory=rec.trajectory() if rec is not None else None,
+    )

@@ -1,0 +1,86 @@
+"""Scenario -> optimized results file: the job behind ``gaitsim simulate``.
+
+Runs (or resumes) CMA-ES with a checkpoint beside the output, then replays the best solution with
+recording and writes one results file holding the walk and the optimization history.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+import gaitsim
+from gaitsim.errors import ConfigError
+from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
+from gaitsim.optimize.executors import make_executor
+from gaitsim.replay import outcome_to_results
+from gaitsim.results import Results, read_results, write_results
+from gaitsim.rollout import run_episode
+from gaitsim.scenario import Scenario
+
+
+def checkpoint_path(out: str | Path) -> Path:
+    """Where the checkpoint of the run writing ``out`` lives."""
+    out = Path(out)
+    return out.with_name(out.name + ".ckpt")
+
+
+def load_start(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """(params, init_state) of a solution or results file, for ``--init``."""
+    res = read_results(path)
+    return res.params, res.init_state
+
+
+def optimize_to_results(
+    scenario: Scenario,
+    out: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    on_generation: Callable[[GenerationSummary], None] | None = None,
+    on_start: Callable[[Optimizer], None] | None = None,
+) -> Results:
+    """Optimize ``scenario`` (checkpoint ``out``.ckpt each generation) and write the best walk to ``out``."""
+    out = Path(out)
+    ckpt = checkpoint_path(out)
+    if resume:
+        opt = Optimizer.resume(ckpt, scenario)
+    else:
+        if ckpt.exists():
+            raise ConfigError(
+                f"a checkpoint of an earlier run exists ({ckpt.name}); add --resume to continue it "
+                "or delete it to start over",
+                ckpt,
+            )
+        start = None if scenario.optimizer.start == "random" else load_start(scenario.optimizer.start)
+        opt = Optimizer(scenario, start=start)
+        opt.save(ckpt)
+    if on_start is not None:
+        on_start(opt)
+    with make_executor(workers=workers, scheduler=scheduler) as executor:
+        state = optimize(opt, executor, checkpoint=ckpt, on_generation=on_generation)
+    res = best_to_results(scenario, state)
+    write_results(out, res)
+    return res
+
+
+def best_to_results(scenario: Scenario, state: OptimizationState) -> Results:
+    """Replay the best solution of an optimization with recording, history attached."""
+    if state.best_params is None or state.best_init is None:
+        raise ConfigError("the optimization has not evaluated any generation yet")
+    outcome = run_episode(scenario, state.best_params, state.best_init, record=True)
+    history = {k: np.asarray(v, dtype=float) for k, v in state.history.items()}
+    provenance = {
+        "kind": "optimization",
+        "generations": state.generation,
+        "best_generation": state.best_generation,
+        "best_reward_during_optimization": state.best_reward,
+        "wall_seconds": round(state.wall_seconds, 3),
+        "gaitsim_version": gaitsim.__version__,
+    }
+    return outcome_to_results(
+        scenario, state.best_params, state.best_init, outcome, optimization=history, provenance=provenance
+    )

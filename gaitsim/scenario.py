@@ -1,0 +1,234 @@
+"""A run described as plain data: model + controller + task + reward + optimizer (SCONE's scenario).
+
+One TOML file describes a run; CLI flags override fields; the TOML text is stored in every results
+file so any result can be re-run. Unknown keys are rejected (a typo must not silently fall back to a
+default). Each field carries its unit in the comment beside it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from gaitsim.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Which model variant to build."""
+
+    #: muscle name (e.g. "soleus_r") or paper abbreviation (e.g. "SOL", both legs) -> factor on Fmax, (0, 1]
+    weakness: dict[str, float] = field(default_factory=dict)
+    #: physics timestep (s); 0 means the model's default
+    timestep: float = 0.0
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Reflex-controller options (the 37 gains themselves are searched, not configured)."""
+
+    #: neural transmission delays (hip 5 ms, knee 10 ms, ankle 20 ms, Song & Geyer 2015)
+    delays: bool = False
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """What one episode is."""
+
+    duration: float = 20.0  #: simulated horizon (s)
+    target_speed: float = 0.0  #: target forward speed (m/s); 0 = free speed (no J_vel term)
+    fall_height: float = 0.6  #: the episode ends when the pelvis drops below this height (m)
+    control_dt: float = 0.01  #: controller and reward interval (s), as in the paper
+
+    @property
+    def free_speed(self) -> bool:
+        return self.target_speed <= 0.0
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Weights of the paper's Eq. (1) and the footstep rule."""
+
+    alive: float = 0.01  #: reward per control step survived
+    w_steps: float = 10.0  #: weight of r_steps (s of footstep duration)
+    w_vel: float = 60.0  #: weight of J_vel (m); ignored at free speed
+    w_pel: float = 20.0  #: weight of J_pel (rad^2 s)
+    w_mul: float = 1.0  #: weight of J_mul (s, sum of squared excitations)
+    contact_threshold: float = 0.1  #: a foot is in contact when its vertical GRF exceeds this (body weights)
+    #: a new contact starts a footstep only if the landing foot is at least this far (m) ahead of the
+    #: other foot; 0 = every new contact is a footstep (the paper's rule taken literally)
+    min_step_length: float = 0.0
+
+
+@dataclass(frozen=True)
+class OptimizerConfig:
+    """CMA-ES settings."""
+
+    popsize: int = 16
+    generations: int = 1000
+    seed: int = 1  #: seeds the random start and CMA-ES's sampling
+    #: initial step size as a fraction of each parameter's bound range
+    sigma0: float = 0.3
+    #: the random start is drawn uniformly from this central fraction of each parameter's bound range
+    start_spread: float = 1.0
+    #: "random" = uniform random start within bounds (the paper: no prior); or a path to a solution file
+    start: str = "random"
+    #: evaluations per candidate, each from an initial state perturbed by `perturbation` (fraction of range);
+    #: the candidate's fitness is the mean. 1 = a single unperturbed evaluation, as in the paper
+    evaluations: int = 1
+    perturbation: float = 0.02
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything needed to reproduce a run."""
+
+    name: str = "free_speed"
+    model: ModelConfig = field(default_factory=ModelConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    def to_toml(self) -> str:
+        return tomli_w.dumps(self.to_dict())
+
+    def replace(self, **sections: dict[str, Any]) -> Scenario:
+        """Copy with some fields of some sections changed, e.g. ``replace(task={"duration": 2.0})``."""
+        data = self.to_dict()
+        for section, values in sections.items():
+            if section == "name":
+                data["name"] = values
+                continue
+            if section not in data:
+                raise ConfigError(f"unknown scenario section '{section}'")
+            data[section] = {**data[section], **values}
+        return scenario_from_dict(data, source="overrides")
+
+
+_SECTIONS: dict[str, type] = {
+    "model": ModelConfig,
+    "controller": ControllerConfig,
+    "task": TaskConfig,
+    "reward": RewardConfig,
+    "optimizer": OptimizerConfig,
+}
+
+
+def _coerce(value: Any, default: Any, where: str) -> Any:
+    """Check a TOML value against the type of the field's default (ints are accepted for floats)."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where} must be true or false, got {value!r}")
+        return value
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise ConfigError(f"{where} must be a number, got {value!r}")
+        return float(value)
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where} must be an integer, got {value!r}")
+        return value
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} must be a string, got {value!r}")
+        return value
+    if isinstance(default, dict):
+        if not isinstance(value, dict):
+            raise ConfigError(f"{where} must be a table, got {value!r}")
+        out = {}
+        for k, v in value.items():
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise ConfigError(f"{where}.{k} must be a number, got {v!r}")
+            out[str(k)] = float(v)
+        return out
+    raise ConfigError(f"{where}: unsupported field type")
+
+
+def _validate(s: Scenario) -> None:
+    t, o, r = s.task, s.optimizer, s.reward
+    checks = [
+        (t.duration > 0, "task.duration must be > 0 s"),
+        (t.control_dt > 0, "task.control_dt must be > 0 s"),
+        (t.target_speed >= 0, "task.target_speed must be >= 0 m/s (0 = free speed)"),
+        (s.model.timestep >= 0, "model.timestep must be >= 0 s (0 = model default)"),
+        (o.popsize >= 2, "optimizer.popsize must be >= 2"),
+        (o.generations >= 1, "optimizer.generations must be >= 1"),
+        (0 < o.sigma0 <= 1, "optimizer.sigma0 must be in (0, 1]"),
+        (0 <= o.start_spread <= 1, "optimizer.start_spread must be in [0, 1]"),
+        (o.evaluations >= 1, "optimizer.evaluations must be >= 1"),
+        (o.perturbation >= 0, "optimizer.perturbation must be >= 0"),
+        (r.min_step_length >= 0, "reward.min_step_length must be >= 0 m"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            raise ConfigError(message)
+    for name, factor in s.model.weakness.items():
+        if not 0 < factor <= 1:
+            raise ConfigError(f"model.weakness.{name} must be in (0, 1], got {factor}")
+
+
+def scenario_from_dict(data: dict[str, Any], *, source: str = "scenario") -> Scenario:
+    """Build a :class:`Scenario` from plain data, rejecting unknown keys and wrong types."""
+    if not isinstance(data, dict):
+        raise ConfigError("a scenario must be a table", source)
+    unknown = set(data) - set(_SECTIONS) - {"name"}
+    if unknown:
+        raise ConfigError(
+            f"unknown scenario key(s) {sorted(unknown)}; valid: name, {', '.join(_SECTIONS)}", source
+        )
+    kwargs: dict[str, Any] = {}
+    if "name" in data:
+        kwargs["name"] = _coerce(data["name"], "", "name")
+    for section, cls in _SECTIONS.items():
+        values = data.get(section, {})
+        if not isinstance(values, dict):
+            raise ConfigError(f"[{section}] must be a table", source)
+        defaults = cls()
+        names = {f.name for f in dataclasses.fields(cls)}
+        bad = set(values) - names
+        if bad:
+            raise ConfigError(
+                f"unknown key(s) {sorted(bad)} in [{section}]; valid: {', '.join(sorted(names))}", source
+            )
+        try:
+            fields = {k: _coerce(v, getattr(defaults, k), f"{section}.{k}") for k, v in values.items()}
+        except ConfigError as exc:
+            raise ConfigError(exc.problem, source) from None
+        kwargs[section] = cls(**fields)
+    scenario = Scenario(**kwargs)
+    try:
+        _validate(scenario)
+    except ConfigError as exc:
+        raise ConfigError(exc.problem, source) from None
+    return scenario
+
+
+def scenario_from_toml(text: str, *, source: str = "scenario") -> Scenario:
+    """Parse scenario TOML text."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"not valid TOML: {exc}", source) from None
+    return scenario_from_dict(data, source=source)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read a scenario file; any problem is a one-line :class:`ConfigError` naming the file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError("scenario file not found", path) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"cannot read scenario file ({exc})", path) from None
+    return scenario_from_toml(text, source=str(path))

@@ -1,0 +1,111 @@
+"""One episode of the model: a tiny reset/step contract over MuJoCo (gymnasium's shape).
+
+``Episode.reset(init_state)`` poses the model from the paper's 12 initial-state values with its
+lowest contact sphere on the ground; ``Episode.step(excitation)`` holds the 18 excitations for one
+control interval (0.01 s) while MuJoCo integrates on its finer timestep, and returns why the episode
+ended, or ``None``. Numerical failure (NaN, blow-up, MuJoCo's silent state reset) is a fall with a
+reason, never an exception.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from gaitsim.initial_state import coordinates_from_init_state
+from gaitsim.model import GaitModel
+
+#: joint speeds beyond this (rad/s or m/s) are a numerical blow-up, not a movement
+_MAX_SPEED = 200.0
+
+
+class Episode:
+    """Simulation state of one walk; the controller and the reward live outside it."""
+
+    def __init__(self, gm: GaitModel, *, control_dt: float = 0.01, fall_height: float = 0.6) -> None:
+        self.gm = gm
+        self.model = gm.model
+        self.data = mujoco.MjData(gm.model)
+        timestep = float(gm.model.opt.timestep)
+        self.substeps = max(1, round(control_dt / timestep))
+        if abs(self.substeps * timestep - control_dt) > 1e-9:
+            raise ValueError(f"control_dt {control_dt} s is not a multiple of the timestep {timestep} s")
+        self.control_dt = self.substeps * timestep
+        self.fall_height = float(fall_height)
+        self._ty = gm.qpos_adr["pelvis_ty"]
+        self._tx = gm.qpos_adr["pelvis_tx"]
+        self._tilt = gm.qpos_adr["pelvis_tilt"]
+        self._vx = gm.qvel_adr["pelvis_tx"]
+        self._feet = np.array([gm.model.body(f"calcn_{s}").id for s in ("r", "l")])
+        self.steps_taken = 0
+
+    # -- contract ---------------------------------------------------------------------------------
+    def reset(self, init_state: np.ndarray) -> None:
+        """Pose the model from 12 initial-state values, feet on the ground, activations at zero."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        q, qd = coordinates_from_init_state(init_state)
+        for name, value in q.items():
+            d.qpos[self.gm.qpos_adr[name]] = value
+        for name, value in qd.items():
+            d.qvel[self.gm.qvel_adr[name]] = value
+        d.qpos[self._ty] = 0.0
+        mujoco.mj_kinematics(m, d)
+        d.qpos[self._ty] = -self.gm.foot_lowest_point(d)
+        mujoco.mj_forward(m, d)
+        self.steps_taken = 0
+
+    def set_activation(self, activation: np.ndarray) -> None:
+        """Set muscle activations (e.g. equal to the first excitations, so t = 0 is consistent)."""
+        self.data.act[:] = activation
+        mujoco.mj_forward(self.model, self.data)
+
+    def step(self, excitation: np.ndarray) -> str | None:
+        """Advance one control interval with ``excitation`` (18,) held; return a fall reason or None."""
+        d = self.data
+        d.ctrl[:] = excitation
+        mujoco.mj_step(self.model, d, nstep=self.substeps)
+        self.steps_taken += 1
+        return self._check()
+
+    # -- state ------------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.steps_taken * self.control_dt
+
+    @property
+    def pelvis_height(self) -> float:
+        return float(self.data.qpos[self._ty])
+
+    @property
+    def forward_position(self) -> float:
+        return float(self.data.qpos[self._tx])
+
+    @property
+    def forward_velocity(self) -> float:
+        return float(self.data.qvel[self._vx])
+
+    @property
+    def pelvis_tilt(self) -> float:
+        """OpenSim pelvis_tilt (rad, + posterior)."""
+        return float(self.data.qpos[self._tilt])
+
+    def foot_x(self) -> np.ndarray:
+        """Forward positions (m) of the right and left heels (calcaneus origins)."""
+        return self.data.xpos[self._feet, 0]
+
+    def _check(self) -> str | None:
+        d = self.data
+        # MuJoCo resets the state on an unstable acceleration: time jumps back.
+        if d.time < self.time - 0.5 * self.control_dt:
+            return "numerical instability (MuJoCo reset the state)"
+        ty = d.qpos[self._ty]
+        if not math.isfinite(ty) or not np.isfinite(d.qvel).all():
+            return "numerical failure (non-finite state)"
+        if np.abs(d.qvel).max() > _MAX_SPEED:
+            return "numerical blow-up (joint speed beyond 200 rad/s)"
+        if ty < self.fall_height:
+            return f"pelvis below {self.fall_height:.2f} m"
+        return None
