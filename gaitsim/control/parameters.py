@@ -1,0 +1,102 @@
+"""The 37 normalized parameters of the 2D reflex controller, in osim-rl ``LocoCtrl.cp_keys`` order.
+
+The optimizer searches normalized values ``p``; all-ones is the nominal point of osim-rl and
+``physical = offset + scale * p`` (angles in rad, gains in excitation per unit of the sensed signal).
+Bounds are on ``p`` and come from what each parameter means (see docs/controller.md); they contain the
+vector osim-rl ships for its 2D model (reference/controller/osim-rl_params_2D.txt), so that vector
+can be used as a CMA-ES start point.
+"""
+
+from __future__ import annotations
+
+import math
+
+from gaitsim.params import ParamSpec, ParamTable
+
+_DEG = math.pi / 180.0
+
+
+def _angle(name: str, scale_deg: float, offset_deg: float, lower: float, upper: float, doc: str) -> ParamSpec:
+    """An angle target; the docstring shows the physical range in degrees so bounds can be judged."""
+    lo_deg = offset_deg + scale_deg * lower
+    hi_deg = offset_deg + scale_deg * upper
+    return ParamSpec(
+        name=name,
+        nominal=1.0,
+        lower=lower,
+        upper=upper,
+        scale=scale_deg * _DEG,
+        offset=offset_deg * _DEG,
+        unit="rad",
+        doc=f"{doc} Physical = {offset_deg:g} deg + p*{scale_deg:g} deg; bounds {lo_deg:g}..{hi_deg:g} deg.",
+    )
+
+
+def _gain(name: str, scale: float, unit: str, doc: str, lower: float = 0.0, upper: float = 3.0) -> ParamSpec:
+    """A reflex gain; default bounds 0..3 (osim-rl's par_space), widened only where stated."""
+    return ParamSpec(name=name, nominal=1.0, lower=lower, upper=upper, scale=scale, unit=unit, doc=doc)
+
+
+_WIDE_FOR_OSIMRL = " Bound widened to contain osim-rl's shipped 2D vector."
+
+_SPECS = (
+    # --- supraspinal targets -------------------------------------------------------------------------
+    _angle("theta_tgt", 10.0, 0.0, -1.0, 3.0, "Target forward pitch of the pelvis/trunk in stance."),
+    _angle("c0", 20.0, 55.0, -1.0, 1.75, "Leg-placement angle at zero speed (from forward horizontal)."),
+    ParamSpec(
+        name="cv",
+        nominal=1.0,
+        lower=0.0,
+        upper=5.0,
+        scale=2.0 * _DEG,
+        unit="rad*s/m",
+        doc="Leg-placement angle reduction per m/s of forward pelvis speed. Physical = p*2 deg/(m/s); "
+        "bounds 0..10 deg/(m/s).",
+    ),
+    _angle("alpha_delta", 5.0, 0.0, 0.0, 3.0, "Margin before the target at which swing-leg braking starts."),
+    _angle("knee_sw_tgt", 20.0, 120.0, -1.5, 2.5, "Swing knee angle that ends active knee flexion."),
+    _angle("knee_tgt", 15.0, 160.0, -8.0 / 3.0, 4.0 / 3.0, "Knee target held at the end of swing."),
+    _angle("knee_off_st", 10.0, 165.0, -1.5, 1.5, "Stance knee angle above which hyperextension guard acts."),
+    _angle("ankle_tgt", 20.0, 60.0, 0.0, 3.0, "Ankle angle above which tibialis anterior is excited."),
+    # --- hip flexors (HFL = iliopsoas) ---------------------------------------------------------------
+    _gain("HFL_3_PG", 2.0, "1/rad", "Stance trunk balance, HFL, proportional on pitch error."),
+    _gain("HFL_3_DG", 1.0, "s/rad", "Stance trunk balance, HFL, derivative on pitch rate."),
+    _gain("HFL_6_PG", 1.0, "1/rad", "Swing leg placement, HFL, proportional on leg-angle error."),
+    _gain("HFL_6_DG", 0.1, "s/rad", "Swing leg placement, HFL, derivative on leg-angle rate."),
+    _gain("HFL_10_PG", 1.0, "1/rad", "Late-swing hip hold, HFL, proportional on hip-angle error."),
+    # --- hip extensors (GLU = glut_max) --------------------------------------------------------------
+    _gain("GLU_3_PG", 2.0, "1/rad", "Stance trunk balance, GLU, proportional on pitch error."),
+    _gain("GLU_3_DG", 0.5, "s/rad", "Stance trunk balance, GLU, derivative on pitch rate."),
+    _gain("GLU_6_PG", 1.0, "1/rad", "Swing leg placement, GLU, proportional." + _WIDE_FOR_OSIMRL, upper=3.5),
+    _gain("GLU_6_DG", 0.1, "s/rad", "Swing leg placement, GLU, derivative on leg-angle rate."),
+    _gain("GLU_10_PG", 0.5, "1/rad", "Late-swing hip hold, GLU, proportional on hip-angle error."),
+    # --- hamstrings ---------------------------------------------------------------------------------
+    _gain("HAM_3_GLU", 1.0, "1", "Stance: HAM co-excitation as a fraction of GLU's trunk-balance term."),
+    _gain("HAM_9_PG", 2.0, "1/rad", "Swing braking of the leg, HAM." + _WIDE_FOR_OSIMRL, lower=-0.5),
+    # --- rectus femoris -----------------------------------------------------------------------------
+    _gain("RF_1_FG", 0.3, "1", "Stance positive force feedback, RF (per normalized RF force)."),
+    _gain("RF_8_DG_knee", 0.1, "s/rad", "Swing knee hold, RF, on knee flexion rate."),
+    # --- vasti --------------------------------------------------------------------------------------
+    _gain("VAS_1_FG", 1.0, "1", "Stance positive force feedback, VAS (per normalized VAS force)."),
+    _gain("VAS_2_PG", 2.0, "1/rad", "Stance knee hyperextension guard: VAS inhibition."),
+    _gain("VAS_10_PG", 0.3, "1/rad", "Late-swing knee hold, VAS, on knee flexion beyond knee_tgt."),
+    # --- biceps femoris short head ------------------------------------------------------------------
+    _gain("BFSH_2_PG", 2.0, "1/rad", "Stance knee hyperextension guard." + _WIDE_FOR_OSIMRL, lower=-0.5),
+    _gain("BFSH_7_DG_alpha", 0.2, "s/rad", "Early-swing knee flexion, BFSH, on leg-angle rate."),
+    _gain("BFSH_7_PG", 2.0, "1/rad", "Early-swing knee flexion, BFSH, on knee angle above knee_sw_tgt."),
+    _gain("BFSH_8_DG", 1.0, "s/rad", "Swing knee hold, knee-rate factor." + _WIDE_FOR_OSIMRL, lower=-0.5),
+    _gain("BFSH_8_PG", 1.0, "1/rad", "Swing knee hold, BFSH, leg-angle factor (read from its own entry)."),
+    _gain("BFSH_9_G_HAM", 2.0, "1", "Swing: BFSH excitation per HAM braking excitation above threshold."),
+    _gain("BFSH_9_HAM0", 0.3, "1", "Swing: HAM braking excitation threshold for BFSH_9."),
+    _gain("BFSH_10_PG", 2.0, "1/rad", "Late-swing knee hold, BFSH." + _WIDE_FOR_OSIMRL, lower=-0.5),
+    # --- ankle --------------------------------------------------------------------------------------
+    _gain("GAS_2_FG", 1.2, "1", "Stance positive force feedback, GAS (per normalized GAS force)."),
+    _gain("SOL_1_FG", 1.2, "1", "Stance positive force feedback, SOL (per normalized SOL force)."),
+    _gain("TA_5_PG", 2.0, "1/rad", "TA excitation on ankle plantarflexion beyond ankle_tgt."),
+    _gain("TA_5_G_SOL", 0.5, "1", "Stance: TA inhibition per unit of SOL's force-feedback excitation."),
+)
+
+CONTROL_PARAMS = ParamTable(_SPECS)
+"""The 37 controller parameters (normalized), osim-rl ``cp_keys[:37]`` order."""
+
+N_CONTROL_PARAMS = len(CONTROL_PARAMS)
