@@ -78,11 +78,8 @@ def test_shipped_vector_breaks_osim_rl_par_space_exactly_where_bounds_were_widen
     gains = slice(8, 37)
     breaking = {CP_KEYS[8 + k] for k, v in enumerate(p[gains]) if not 0.0 <= v <= 3.0}
     assert breaking == {"GLU_6_PG", "HAM_9_PG", "BFSH_2_PG", "BFSH_8_DG", "BFSH_10_PG"}
-    widened = {
-        n
-        for n, lo, hi in zip(CP_KEYS[8:], CONTROL_PARAMS.lower[gains], CONTROL_PARAMS.upper[gains], strict=True)
-        if (lo, hi) != (0.0, 3.0)
-    }
+    bounds = zip(CP_KEYS[8:], CONTROL_PARAMS.lower[gains], CONTROL_PARAMS.upper[gains], strict=True)
+    widened = {n for n, lo, hi in bounds if (lo, hi) != (0.0, 3.0)}
     assert widened == breaking
 
 
