@@ -1,9 +1,268 @@
-"""CLI commands (module under construction)."""
+"""``gaitsim simulate`` (optimize a scenario) and ``gaitsim replay`` (re-simulate a stored solution)."""
 
 from __future__ import annotations
 
+import json
+import time
+import tomllib
+from pathlib import Path
+from typing import Annotated
+
 import typer
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+from gaitsim.errors import ConfigError
+from gaitsim.model import parse_weakness
+from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
+from gaitsim.replay import replay, solution_summary
+from gaitsim.results import write_results
+from gaitsim.runs import optimize_to_results
+from gaitsim.scenario import Scenario, load_scenario
+
+OutOption = Annotated[Path, typer.Option("-o", "--output", help="Results file to write (.h5).")]
+WeakOption = Annotated[
+    list[str] | None,
+    typer.Option("--weak", help="Muscle weakness NAME=FACTOR, e.g. SOL=0.6 (both legs) or soleus_r=0.6."),
+]
+SpeedOption = Annotated[
+    str | None, typer.Option("--speed", help="Target speed in m/s, or 'free' (no velocity cost).")
+]
+QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")]
+JsonOption = Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout (implies --quiet).")]
+
+
+def _parse_speed(text: str) -> float:
+    if text.strip().lower() == "free":
+        return 0.0
+    try:
+        value = float(text)
+    except ValueError:
+        raise ConfigError(f"--speed must be a number in m/s or 'free', got {text!r}") from None
+    if not 0.0 < value < 5.0:
+        raise ConfigError(f"--speed must be in (0, 5) m/s or 'free', got {text!r}")
+    return value
+
+
+def _parse_set(items: list[str]) -> dict[str, dict]:
+    """``--set section.key=value`` (value in TOML syntax) -> scenario overrides."""
+    out: dict[str, dict] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        section, dot, field = key.strip().partition(".")
+        if not sep or not dot:
+            raise ConfigError(f"--set {item!r} is not SECTION.KEY=VALUE (e.g. reward.min_step_length=0.2)")
+        try:
+            parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            parsed = value.strip()
+        out.setdefault(section, {})[field] = parsed
+    return out
+
+
+def _check_output(out: Path) -> None:
+    if out.suffix.lower() not in (".h5", ".hdf5"):
+        raise ConfigError("the output must be an HDF5 results file ending in .h5", out)
+    if out.exists() and out.is_dir():
+        raise ConfigError("output path is a directory", out)
+
+
+def build_scenario(
+    scenario_file: Path | None,
+    *,
+    speed: str | None = None,
+    weak: list[str] | None = None,
+    generations: int | None = None,
+    popsize: int | None = None,
+    duration: float | None = None,
+    seed: int | None = None,
+    init: Path | None = None,
+    sets: list[str] | None = None,
+) -> Scenario:
+    """The scenario file (or defaults) with command-line overrides applied."""
+    scenario = load_scenario(scenario_file) if scenario_file else Scenario()
+    over: dict[str, dict] = _parse_set(sets or [])
+    if speed is not None:
+        over.setdefault("task", {})["target_speed"] = _parse_speed(speed)
+    if duration is not None:
+        over.setdefault("task", {})["duration"] = duration
+    if weak:
+        over.setdefault("model", {})["weakness"] = parse_weakness(weak)
+    opt = over.setdefault("optimizer", {})
+    for key, value in (("generations", generations), ("popsize", popsize), ("seed", seed)):
+        if value is not None:
+            opt[key] = value
+    if init is not None:
+        if not init.is_file():
+            raise ConfigError("--init solution file not found", init)
+        opt["start"] = str(init)
+    scenario = scenario.replace(**{k: v for k, v in over.items() if v})
+    if scenario_file is None:
+        scenario = scenario.replace(name=default_name(scenario))
+    return scenario
+
+
+def default_name(s: Scenario) -> str:
+    """A name that says the condition, e.g. ``speed_1.45_SOL0.6`` or ``free_speed``."""
+    name = "free_speed" if s.task.free_speed else f"speed_{s.task.target_speed:.2f}"
+    for muscle, factor in sorted(s.model.weakness.items()):
+        name += f"_{muscle}{factor:g}"
+    return name
+
+
+class _ProgressDisplay:
+    """rich progress: generation, best and mean reward, speed of the best, ETA."""
+
+    def __init__(self, console: Console, total: int) -> None:
+        self.progress = Progress(
+            TextColumn("[bold]CMA-ES"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("best {task.fields[best]:>8.2f}  mean {task.fields[mean]:>8.2f}"),
+            TextColumn("{task.fields[speed]:.2f} m/s  {task.fields[dur]:.1f} s"),
+            TimeElapsedColumn(),
+            TimeRemainingColumn(),
+            console=console,
+            transient=False,
+        )
+        self.total = total
+        self.task = None
+
+    def start(self, opt: Optimizer) -> None:
+        self.progress.start()
+        self.task = self.progress.add_task(
+            "cma", total=self.total, completed=opt.state.generation, best=0.0, mean=0.0, speed=0.0, dur=0.0
+        )
+
+    def update(self, s: GenerationSummary) -> None:
+        self.progress.update(
+            self.task,
+            completed=s.generation,
+            best=s.best_ever,
+            mean=s.mean,
+            speed=s.best_speed,
+            dur=s.best_duration,
+        )
+
+    def stop(self) -> None:
+        self.progress.stop()
+
+
+def simulate(
+    scenario_file: Annotated[
+        Path | None, typer.Argument(help="Scenario TOML file (defaults: free speed, paper settings).")
+    ] = None,
+    output: OutOption = Path("sim.h5"),
+    speed: SpeedOption = None,
+    weak: WeakOption = None,
+    generations: Annotated[int | None, typer.Option(help="CMA-ES generations (paper: 1000).")] = None,
+    popsize: Annotated[int | None, typer.Option(help="CMA-ES population size (paper: 16).")] = None,
+    duration: Annotated[float | None, typer.Option(help="Simulated horizon per evaluation (s).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Seed of the random start and of CMA-ES.")] = None,
+    init: Annotated[
+        Path | None, typer.Option(help="Start from this solution/results file instead of random values.")
+    ] = None,
+    workers: Annotated[int | None, typer.Option(help="Local worker processes (default: all cores).")] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Dask scheduler address, e.g. tcp://host:8786 (instead of --workers).")
+    ] = None,
+    resume: Annotated[bool, typer.Option(help="Continue the run checkpointed beside OUTPUT.")] = False,
+    set_: Annotated[
+        list[str] | None, typer.Option("--set", help="Override any scenario field: SECTION.KEY=VALUE.")
+    ] = None,
+    quiet: QuietOption = False,
+    json_out: JsonOption = False,
+) -> None:
+    """Find controller parameters by CMA-ES for a scenario and write the best walk to a results file."""
+    _check_output(output)
+    scenario = build_scenario(
+        scenario_file,
+        speed=speed,
+        weak=weak,
+        generations=generations,
+        popsize=popsize,
+        duration=duration,
+        seed=seed,
+        init=init,
+        sets=set_,
+    )
+    console = Console(stderr=True)
+    display = None if (quiet or json_out) else _ProgressDisplay(console, scenario.optimizer.generations)
+    t0 = time.perf_counter()
+    try:
+        res = optimize_to_results(
+            scenario,
+            output,
+            workers=workers,
+            scheduler=scheduler,
+            resume=resume,
+            on_start=display.start if display else None,
+            on_generation=display.update if display else None,
+        )
+    except KeyboardInterrupt:
+        if display:
+            display.stop()
+        typer.echo(
+            f"gaitsim: interrupted; the checkpoint is kept — continue with the same command plus --resume "
+            f"({output})",
+            err=True,
+        )
+        raise typer.Exit(130) from None
+    finally:
+        if display:
+            display.stop()
+    summary = solution_summary(res)
+    summary["output"] = str(output)
+    summary["wall_seconds"] = round(time.perf_counter() - t0, 2)
+    if json_out:
+        typer.echo(json.dumps(summary, indent=2))
+    elif not quiet:
+        _print_outcome(console, res.reward.get("total", float("nan")), res, output)
+
+
+def _print_outcome(console: Console, reward: float, res, output: Path) -> None:
+    state = (
+        f"fell after {res.duration:.2f} s ({res.fall_reason})" if res.fell else f"walked {res.duration:.1f} s"
+    )
+    console.print(f"reward {reward:.2f}; {state}; wrote {output}")
+
+
+def replay_cmd(
+    solution: Annotated[Path, typer.Argument(help="Solution or results file (.h5).")],
+    output: OutOption = Path("replay.h5"),
+    duration: Annotated[float | None, typer.Option(help="Simulated horizon (s); default: as stored.")] = None,
+    weak: WeakOption = None,
+    speed: SpeedOption = None,
+    quiet: QuietOption = False,
+    json_out: JsonOption = False,
+) -> None:
+    """Simulate a stored solution again, without optimizing, and write its time series."""
+    _check_output(output)
+    if duration is not None and not duration > 0:
+        raise ConfigError(f"--duration must be > 0 s, got {duration}")
+    res = replay(
+        solution,
+        duration=duration,
+        weakness=parse_weakness(weak) if weak else None,
+        target_speed=_parse_speed(speed) if speed is not None else None,
+    )
+    write_results(output, res)
+    if json_out:
+        summary = solution_summary(res)
+        summary["output"] = str(output)
+        typer.echo(json.dumps(summary, indent=2))
+    elif not quiet:
+        _print_outcome(Console(stderr=True), res.reward.get("total", float("nan")), res, output)
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to the top-level app."""
+    """Add ``simulate`` and ``replay`` to the top-level app."""
+    app.command("simulate")(simulate)
+    app.command("replay")(replay_cmd)

@@ -57,7 +57,6 @@ def optimize_to_results(
             )
         start = None if scenario.optimizer.start == "random" else load_start(scenario.optimizer.start)
         opt = Optimizer(scenario, start=start)
-        opt.save(ckpt)
     if on_start is not None:
         on_start(opt)
     with make_executor(workers=workers, scheduler=scheduler) as executor:

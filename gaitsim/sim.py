@@ -21,6 +21,15 @@ from gaitsim.model import GaitModel
 _MAX_SPEED = 200.0
 
 
+def _foot_body(model: mujoco.MjModel, side: str) -> int:
+    """Body id of a foot (the model merges calcaneus and toes into ``foot_<side>``)."""
+    for name in (f"foot_{side}", f"calcn_{side}"):
+        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if bid >= 0:
+            return bid
+    raise ValueError(f"the model has no foot body for side {side!r}")
+
+
 class Episode:
     """Simulation state of one walk; the controller and the reward live outside it."""
 
@@ -38,7 +47,7 @@ class Episode:
         self._tx = gm.qpos_adr["pelvis_tx"]
         self._tilt = gm.qpos_adr["pelvis_tilt"]
         self._vx = gm.qvel_adr["pelvis_tx"]
-        self._feet = np.array([gm.model.body(f"calcn_{s}").id for s in ("r", "l")])
+        self._feet = np.array([_foot_body(gm.model, s) for s in ("r", "l")])
         self.steps_taken = 0
 
     # -- contract ---------------------------------------------------------------------------------
@@ -93,7 +102,7 @@ class Episode:
         return float(self.data.qpos[self._tilt])
 
     def foot_x(self) -> np.ndarray:
-        """Forward positions (m) of the right and left heels (calcaneus origins)."""
+        """Forward positions (m) of the right and left foot-body origins (the heels)."""
         return self.data.xpos[self._feet, 0]
 
     def _check(self) -> str | None:

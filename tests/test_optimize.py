@@ -1,0 +1,95 @@
+"""Smoke-size CMA-ES runs: deterministic, resumable without changing the result, same on Dask."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitsim.optimize.cmaes import Optimizer, optimize
+from gaitsim.optimize.executors import InlineExecutor, make_executor
+from gaitsim.optimize.space import SearchSpace
+from gaitsim.results import read_results
+from gaitsim.runs import checkpoint_path, optimize_to_results
+from gaitsim.scenario import Scenario
+
+SMOKE = Scenario(name="smoke").replace(
+    task={"duration": 1.0}, optimizer={"popsize": 6, "generations": 3, "seed": 5}
+)
+
+
+def _run(scenario: Scenario, executor=None):
+    opt = Optimizer(scenario)
+    return optimize(opt, executor or InlineExecutor())
+
+
+def test_same_seed_same_result():
+    a, b = _run(SMOKE), _run(SMOKE)
+    assert a.history["best"] == b.history["best"]
+    assert a.history["mean"] == b.history["mean"]
+    assert np.array_equal(a.best_params, b.best_params)
+
+
+def test_other_seed_other_start():
+    a = _run(SMOKE.replace(optimizer={"generations": 1}))
+    b = _run(SMOKE.replace(optimizer={"generations": 1, "seed": 6}))
+    assert not np.array_equal(a.best_params, b.best_params)
+
+
+def test_interrupt_and_resume_gives_the_uninterrupted_result(tmp_path):
+    straight = _run(SMOKE)
+    ckpt = tmp_path / "run.ckpt"
+    first = Optimizer(SMOKE.replace(optimizer={"generations": 1}))
+    optimize(first, InlineExecutor(), checkpoint=ckpt)
+    resumed = Optimizer.resume(ckpt, SMOKE)  # budget raised to 3 generations
+    assert resumed.state.generation == 1
+    state = optimize(resumed, InlineExecutor(), checkpoint=ckpt)
+    assert state.history["best"] == straight.history["best"]
+    assert np.array_equal(state.best_params, straight.best_params)
+
+
+def test_resume_refuses_another_scenario(tmp_path):
+    ckpt = tmp_path / "run.ckpt"
+    optimize(Optimizer(SMOKE.replace(optimizer={"generations": 1})), InlineExecutor(), checkpoint=ckpt)
+    from gaitsim.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="different scenario"):
+        Optimizer.resume(ckpt, SMOKE.replace(task={"duration": 2.0}))
+
+
+def test_process_pool_matches_inline():
+    with make_executor(workers=2) as ex:
+        pooled = _run(SMOKE.replace(optimizer={"generations": 2}), ex)
+    inline = _run(SMOKE.replace(optimizer={"generations": 2}))
+    assert pooled.history["best"] == inline.history["best"]
+
+
+def test_dask_local_cluster_matches_local_processes():
+    distributed = pytest.importorskip("distributed")
+    scenario = SMOKE.replace(optimizer={"generations": 2})
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as lc:
+        with make_executor(scheduler=lc.scheduler_address) as ex:
+            on_dask = _run(scenario, ex)
+    local = _run(scenario)
+    assert on_dask.history["best"] == local.history["best"]
+    assert np.array_equal(on_dask.best_params, local.best_params)
+
+
+def test_random_start_is_uniform_within_bounds():
+    space = SearchSpace()
+    z = space.random_start(np.random.default_rng(0), 1.0)
+    params, init = space.from_unit(z)
+    assert space.contains(params, init)
+    assert np.allclose(space.to_unit(params, init), z)
+
+
+def test_optimize_to_results_writes_file_and_replays_identically(tmp_path):
+    out = tmp_path / "sim.h5"
+    res = optimize_to_results(SMOKE.replace(optimizer={"generations": 2}), out, workers=1)
+    back = read_results(out)
+    assert back.optimization["best"].shape == (2,)
+    assert np.array_equal(back.params, res.params)
+    assert checkpoint_path(out).exists()
+    # the best reward found during optimization is reproduced by the recorded replay
+    assert back.reward["total"] == pytest.approx(max(back.optimization["best"]), abs=1e-9)
