@@ -9,7 +9,10 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from gaitsim.analysis.cycles import GaitCycles
+import numpy as np
+
+from gaitsim.analysis.cycles import ANGLE_NAMES, N_POINTS, GaitCycles, SideCycles
+from gaitsim.errors import ConfigError
 
 #: Largest circular shift searched (% cycle), both directions.
 MAX_LAG_PCT = 50
@@ -80,6 +83,84 @@ def _json_number(value: Any) -> Any:
     return value
 
 
+def pearson(a: np.ndarray, b: np.ndarray) -> float:
+    """Pearson R of two curves; NaN when either is constant."""
+    a, b = a - a.mean(), b - b.mean()
+    denominator = math.sqrt(float(a @ a) * float(b @ b))
+    return float(a @ b / denominator) if denominator > 0 else float("nan")
+
+
+def best_lag(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """(lag in % cycle, R at that lag): the circular shift k of A maximizing R with B.
+
+    The cycle is periodic, so sample 100 % (= 0 % of the next cycle) is dropped before shifting.
+    Positive k: A reaches its features k % later than B (A(t) ~ B(t - k)).
+    """
+    a100, b100 = a[: N_POINTS - 1], b[: N_POINTS - 1]
+    best = (0.0, pearson(a100, b100))
+    for k in range(-MAX_LAG_PCT, MAX_LAG_PCT + 1):
+        r = pearson(np.roll(a100, -k), b100)
+        if np.isfinite(r) and (not np.isfinite(best[1]) or r > best[1] + 1e-12):
+            best = (float(k), r)
+    return best
+
+
+def cmc(a: np.ndarray, b: np.ndarray) -> float:
+    """Coefficient of multiple correlation of two waveforms (Ferrari et al. 2010 form).
+
+    sqrt(1 - within-frame variance / total variance); NaN when the ratio exceeds 1 (curves too unlike).
+    """
+    y = np.stack([a, b])
+    groups, frames = y.shape
+    within = float(((y - y.mean(axis=0)) ** 2).sum()) / (frames * (groups - 1))
+    total = float(((y - y.mean()) ** 2).sum()) / (frames * groups - 1)
+    if total <= 0:
+        return float("nan")
+    ratio = within / total
+    return math.sqrt(1.0 - ratio) if ratio <= 1.0 else float("nan")
+
+
+def curve_metrics(a: SideCycles, b: SideCycles, quantity: str, key: str) -> CurveMetrics:
+    """All metrics of one curve of A against the same curve of reference B."""
+    mean_a, _, n_a = a.curve(quantity, key)
+    mean_b, sd_b, n_b = b.curve(quantity, key)
+    rmse = float(np.sqrt(np.mean((mean_a - mean_b) ** 2)))
+    mean_sd = float(np.mean(sd_b)) if np.isfinite(sd_b).all() else float("nan")
+    lag, r_at_lag = best_lag(mean_a, mean_b)
+    return CurveMetrics(
+        r=pearson(mean_a, mean_b),
+        rmse=rmse,
+        rmse_sd=rmse / mean_sd if mean_sd > 0 else None,
+        lag=lag,
+        r_at_lag=r_at_lag,
+        cmc=cmc(mean_a, mean_b),
+        n_a=n_a,
+        n_b=n_b,
+    )
+
+
 def compare_cycles(a: GaitCycles, b: GaitCycles, *, side: str = "r") -> Comparison:
-    """Compare A against reference B on ``side`` ("r", "l" or "both")."""
-    raise NotImplementedError
+    """Compare A against reference B on ``side`` ("r", "l" or "both").
+
+    Joints hip, knee, ankle (pelvis tilt when both carry it) and the vertical GRF, wherever both
+    sources have that curve. Raises :class:`ConfigError` when nothing can be compared.
+    """
+    wanted = {"r": ("r",), "l": ("l",), "both": ("r", "l")}.get(side)
+    if wanted is None:
+        raise ConfigError(f"side must be r, l or both, not {side!r}")
+    result = Comparison(a_label=a.label, b_label=b.label, side=side)
+    curves = [("angle", key, key) for key in ANGLE_NAMES] + [("grf", "vertical", "grf_vertical")]
+    for s in wanted:
+        side_a, side_b = a.side(s), b.side(s)
+        metrics = {}
+        for quantity, key, name in curves:
+            if side_a.has(quantity, key) and side_b.has(quantity, key):
+                metrics[name] = curve_metrics(side_a, side_b, quantity, key)
+            elif side_a.has(quantity, key) or side_b.has(quantity, key):
+                only = a.label if side_a.has(quantity, key) else b.label
+                result.notes.append(f"{name} ({s}) only in {only}: not compared")
+        if metrics:
+            result.sides[s] = metrics
+    if not result.sides:
+        raise ConfigError(f"nothing to compare: {a.label} and {b.label} share no curve on side {side}")
+    return result

@@ -5,16 +5,72 @@ from __future__ import annotations
 from pathlib import Path
 
 from gaitsim.analysis.cycles import GaitCycles
+from gaitsim.analysis.normative import normative_cycles, speed_class
+from gaitsim.analysis.segment import gait_cycles
+from gaitsim.errors import ConfigError, InputFileError
+
+NORMATIVE_PREFIX = "schwartz2008:"
+SIDES = {"r": ("r",), "l": ("l",), "both": ("r", "l")}
+
+
+def parse_side(side: str) -> str:
+    """ "R", "r", "right" -> "r"; "L" -> "l"; "both" -> "both"."""
+    value = str(side).strip().lower()
+    value = {"right": "r", "left": "l"}.get(value, value)
+    if value not in SIDES:
+        raise ConfigError(f"side must be R, L or both, not {side!r}")
+    return value
+
+
+def is_normative(source: str | Path) -> bool:
+    return str(source).lower().startswith(NORMATIVE_PREFIX)
 
 
 def load_cycles(
-    source: str | Path, *, side: str = "both", speed: float | None = None, grf_threshold: float = 20.0
+    source: str | Path,
+    *,
+    side: str = "both",
+    speed: float | None = None,
+    leg_length: float | None = None,
+    grf_threshold: float = 20.0,
 ) -> GaitCycles:
-    """Cycles of one source.
+    """Cycles of one source, keeping only ``side`` ("r", "l", "both").
 
     ``source`` is a file path (results ``.h5``, ``.c3d``, ``.mot``, ``.sto``) or a normative set:
-    ``"schwartz2008:Free"`` (classes VerySlow, Slow, Free, Fast, VeryFast), ``"schwartz2008:auto"``
-    (class matched to ``speed`` in m/s; Free when no speed is given) or ``"schwartz2008:1.3"`` (class
-    matched to 1.3 m/s). ``side`` ("r", "l", "both") keeps only those sides.
+    ``"schwartz2008:Free"`` (VerySlow, Slow, Free, Fast, VeryFast), ``"schwartz2008:auto"`` (class
+    matched to ``speed`` in m/s with ``leg_length`` in m; Free when no speed is known) or
+    ``"schwartz2008:1.3"`` (class matched to 1.3 m/s).
     """
-    raise NotImplementedError
+    keep = SIDES[parse_side(side)]
+    if is_normative(source):
+        cycles = normative_cycles(
+            _class_for(str(source)[len(NORMATIVE_PREFIX) :], speed, leg_length), leg_length
+        )
+    else:
+        from gaitsim.io import read_trial
+
+        trial = read_trial(source)
+        cycles = gait_cycles(trial, grf_threshold=grf_threshold)
+        if not any(s in cycles.sides for s in keep):
+            sources = ", ".join(f"{s}: {cycles.meta['event_source'][s]}" for s in keep)
+            wanted = {"r": "right", "l": "left"}
+            raise InputFileError(
+                f"no complete gait cycle on the {' or '.join(wanted[s] for s in keep)} side "
+                f"(two foot strikes of one foot needed; event sources tried -> {sources})",
+                source,
+            )
+    cycles.sides = {s: c for s, c in cycles.sides.items() if s in keep}
+    return cycles
+
+
+def _class_for(spec: str, speed: float | None, leg_length: float | None) -> str:
+    spec = spec.strip()
+    if spec.lower() == "auto":
+        if speed is None:
+            return "Free"
+        return speed_class(speed, leg_length)
+    try:
+        value = float(spec)
+    except ValueError:
+        return spec
+    return speed_class(value, leg_length)

@@ -1,0 +1,115 @@
+"""Gait events when a trial does not store them: from the vertical GRF, else from the kinematics.
+
+* GRF: foot strike where a foot's vertical force rises above the threshold (N), foot off where it
+  falls below it; crossing times are interpolated between samples. NaN (no plate) is never a crossing.
+* Markers (Zeni et al. 2008): foot strike at the maxima of the heel's forward position relative to the
+  pelvis (sacrum / mid-PSIS), foot off at the minima of the toe's.
+* Angles only (OpenSim IK, simulations without events): the same rule applied to the ankle's forward
+  position relative to the hip, from a two-segment leg with equal thigh and shank lengths:
+  ``sin(thigh) + sin(shank)`` with thigh = hip flexion - anterior pelvic tilt, shank = thigh - knee
+  flexion. Foot off then comes from the ankle, not the toe, so it is earlier by a few % of the cycle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import find_peaks
+
+from gaitsim.gaitdata import GaitTrial
+
+#: Shortest plausible stride (s): peaks closer than ~this are one event.
+MIN_STRIDE_S = 0.6
+
+
+@dataclass(frozen=True)
+class SideEvents:
+    """Sorted foot-strike and foot-off times (s) of one side and where they came from."""
+
+    strikes: np.ndarray
+    offs: np.ndarray
+    source: str  # "file" | "grf" | "markers (Zeni 2008)" | "angles" | "none"
+
+
+def crossings(time: np.ndarray, values: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """Times where ``values`` rises above / falls below ``threshold`` between two finite samples."""
+    v = np.asarray(values, dtype=float)
+    a, b = v[:-1], v[1:]
+    finite = np.isfinite(a) & np.isfinite(b)
+    up = np.flatnonzero(finite & (a <= threshold) & (b > threshold))
+    down = np.flatnonzero(finite & (a > threshold) & (b <= threshold))
+
+    def at(idx: np.ndarray) -> np.ndarray:
+        frac = (threshold - a[idx]) / (b[idx] - a[idx])
+        return time[idx] + frac * (time[idx + 1] - time[idx])
+
+    return at(up), at(down)
+
+
+def _extrema(time: np.ndarray, signal: np.ndarray, *, maxima: bool) -> np.ndarray:
+    """Times of the clear maxima (or minima) of a cyclic signal, NaN gaps bridged."""
+    good = np.isfinite(signal)
+    if good.sum() < 10:
+        return np.empty(0)
+    s = np.interp(time, time[good], signal[good])
+    s = s if maxima else -s
+    rate = 1.0 / float(np.median(np.diff(time)))
+    span = float(np.ptp(s))
+    if span <= 0:
+        return np.empty(0)
+    peaks, _ = find_peaks(s, distance=max(1, int(MIN_STRIDE_S * rate)), prominence=0.3 * span)
+    # peaks inside a long gap are invented by the interpolation: drop them
+    keep = [p for p in peaks if good[max(p - 2, 0) : p + 3].any()]
+    return time[np.asarray(keep, dtype=int)]
+
+
+def kinematic_events(trial: GaitTrial, side: str) -> SideEvents | None:
+    """Zeni 2008 events from marker positions, else the angle rule; None when neither is possible."""
+    pelvis = trial.meta.get("pelvis_x")
+    heel = (trial.meta.get("foot_x") or {}).get(side)
+    toe = (trial.meta.get("toe_x") or {}).get(side)
+    if pelvis is not None and heel is not None and toe is not None:
+        strikes = _extrema(trial.time, heel - pelvis, maxima=True)
+        offs = _extrema(trial.time, toe - pelvis, maxima=False)
+        if len(strikes) >= 2:
+            return SideEvents(strikes, offs, "markers (Zeni 2008)")
+    hip, knee = trial.angles.get(f"hip_{side}"), trial.angles.get(f"knee_{side}")
+    if hip is None or knee is None:
+        return None
+    tilt = trial.angles.get("pelvis_tilt", np.zeros_like(hip))
+    thigh = np.radians(hip - tilt)
+    shank = thigh - np.radians(knee)
+    reach = np.sin(thigh) + np.sin(shank)
+    strikes = _extrema(trial.time, reach, maxima=True)
+    offs = _extrema(trial.time, reach, maxima=False)
+    return SideEvents(strikes, offs, "angles") if len(strikes) >= 2 else None
+
+
+def grf_events(trial: GaitTrial, side: str, threshold: float) -> SideEvents | None:
+    """Events from the vertical GRF of one foot; None without GRF or without two strikes."""
+    force = trial.grf.get("right" if side == "r" else "left")
+    if force is None or trial.grf_time is None:
+        return None
+    strikes, offs = crossings(trial.grf_time, force[:, 1], threshold)
+    return SideEvents(strikes, offs, "grf")
+
+
+def side_events(trial: GaitTrial, side: str, grf_threshold: float) -> SideEvents:
+    """The best events available for one side: stored, else GRF, else kinematics (≥ 2 strikes)."""
+    stored = trial.events.get(f"foot_strike_{side}")
+    if stored is not None and len(stored) >= 2:
+        offs = trial.events.get(f"foot_off_{side}", np.empty(0))
+        return SideEvents(np.sort(np.asarray(stored, float)), np.sort(np.asarray(offs, float)), "file")
+    from_grf = grf_events(trial, side, grf_threshold)
+    if from_grf is not None and len(from_grf.strikes) >= 2:
+        return from_grf
+    from_kinematics = kinematic_events(trial, side)
+    if from_kinematics is not None:
+        return from_kinematics
+    if stored is not None and len(stored):
+        offs = trial.events.get(f"foot_off_{side}", np.empty(0))
+        return SideEvents(np.sort(np.asarray(stored, float)), np.sort(np.asarray(offs, float)), "file")
+    if from_grf is not None:
+        return from_grf
+    return SideEvents(np.empty(0), np.empty(0), "none")

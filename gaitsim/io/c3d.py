@@ -1,0 +1,215 @@
+"""C3D files -> :class:`GaitTrial`: points in metres, Plug-in Gait angles or marker angles, GRF, events.
+
+Traps handled here (each seen in real files): ``EVENT:TIMES`` returned flat instead of 2 x N
+(row 0 minutes, row 1 seconds); event times absolute, i.e. counted from frame 1 rather than from the
+trial's first frame; labels prefixed ``Subject:``; numbered labels ``Foot Strike1``; duplicate marker
+labels; ``POINT:LABELS`` longer than the number of points (``LABELS2`` continues it); mass and
+height stored in ``PROCESSING`` (kg, mm).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gaitsim.errors import InputFileError
+from gaitsim.gaitdata import GaitTrial
+from gaitsim.io.c3d_check import load_c3d_guarded
+from gaitsim.io.markers import foot_point, marker_angles, pelvis_centre, recognized_marker_set, sagittal_frame
+from gaitsim.io.plates import feet_grf
+
+LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "in": 0.0254}
+#: Plug-in Gait model outputs: angle key -> (label without side letter, component index).
+PIG_ANGLES = {"pelvis_tilt": "PelvisAngles", "hip": "HipAngles", "knee": "KneeAngles", "ankle": "AnkleAngles"}
+EVENT_NAMES = {"foot strike": "foot_strike", "foot off": "foot_off"}
+SIDE_NAMES = {"right": "r", "left": "l"}
+
+
+def _param(params: dict, group: str, name: str, default: Any = None) -> Any:
+    try:
+        return params[group][name]["value"]
+    except (KeyError, TypeError):
+        return default
+
+
+def _labels(params: dict, group: str, count: int) -> list[str]:
+    """LABELS, LABELS2, … concatenated, stripped, cut to the number of channels in the data."""
+    labels: list[str] = []
+    for suffix in ("", *(str(i) for i in range(2, 10))):
+        part = _param(params, group, "LABELS" + suffix)
+        if part is None:
+            break
+        labels.extend(str(x).strip() for x in part)
+    labels += [f"unnamed_{i}" for i in range(len(labels), count)]
+    return labels[:count]
+
+
+def strip_prefix(label: str) -> str:
+    """``"Matt:RKNE"`` -> ``"RKNE"``."""
+    return label.rsplit(":", 1)[-1].strip()
+
+
+def _first_number(value: Any) -> float | None:
+    arr = np.asarray(value, dtype=float).ravel() if value is not None else np.empty(0)
+    return float(arr[0]) if arr.size and np.isfinite(arr[0]) and arr[0] > 0 else None
+
+
+def read_events(params: dict, first_frame: int, rate: float, duration: float) -> tuple[dict, list[str]]:
+    """EVENT group -> {"foot_strike_r": times (s, trial clock), …} and a list of warnings."""
+    labels = _param(params, "EVENT", "LABELS") or []
+    contexts = _param(params, "EVENT", "CONTEXTS") or []
+    raw = np.asarray(_param(params, "EVENT", "TIMES", []), dtype=float)
+    n = len(labels)
+    warnings: list[str] = []
+    if n == 0:
+        return {}, warnings
+    if raw.ndim == 2 and raw.shape[0] == 2:
+        minutes, seconds = raw[0], raw[1]
+    elif raw.size == 2 * n:  # flat: pairs (minutes, seconds)
+        minutes, seconds = raw.reshape(n, 2).T
+    elif raw.size == n:
+        minutes, seconds = np.zeros(n), raw
+    else:
+        return {}, [f"EVENT:TIMES has {raw.size} values for {n} labels; events ignored"]
+    absolute = minutes[:n] * 60.0 + seconds[:n]
+    start = first_frame / rate
+    events: dict[str, list[float]] = {}
+    outside = 0
+    for i, label in enumerate(labels):
+        name = re.sub(r"\d+$", "", strip_prefix(str(label))).strip().lower()
+        context = str(contexts[i]).strip().lower() if i < len(contexts) else ""
+        if name not in EVENT_NAMES or context not in SIDE_NAMES:
+            continue
+        t = float(absolute[i] - start)
+        if t < -0.5 / rate or t > duration + 0.5 / rate:
+            outside += 1
+            continue
+        events.setdefault(f"{EVENT_NAMES[name]}_{SIDE_NAMES[context]}", []).append(t)
+    if outside:
+        warnings.append(f"{outside} event(s) outside the recorded frames ignored")
+    return {k: np.sort(np.asarray(v)) for k, v in events.items()}, warnings
+
+
+def _points(c: dict, params: dict) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], list[str]]:
+    """(markers in m, model outputs as stored, warnings), keyed by unprefixed label, (T, 3) each.
+
+    Duplicate labels keep the trajectory with the most valid samples.
+    """
+    data = np.asarray(c["data"]["points"], dtype=float)
+    labels = _labels(params, "POINT", data.shape[1])
+    units = str((_param(params, "POINT", "UNITS") or ["mm"])[0]).strip().lower()
+    scale = LENGTH_UNITS.get(units)
+    warnings = []
+    if scale is None:
+        warnings.append(f"unknown POINT:UNITS {units!r}, assumed mm")
+        scale = 1e-3
+    model_groups = ("ANGLES", "FORCES", "MOMENTS", "POWERS", "SCALARS")
+    model_labels = {strip_prefix(str(x)) for g in model_groups for x in (_param(params, "POINT", g) or [])}
+    markers: dict[str, np.ndarray] = {}
+    outputs: dict[str, np.ndarray] = {}
+    for i, label in enumerate(labels):
+        name = strip_prefix(label)
+        xyz = data[:3, i, :].T.copy()
+        is_output = name in model_labels or name.endswith(("Angles", "Angle", "Moment", "Power", "Force"))
+        table = outputs if is_output else markers
+        if not is_output:
+            xyz *= scale
+        if name in table and np.isfinite(table[name]).sum() >= np.isfinite(xyz).sum():
+            continue
+        table[name] = xyz
+    return markers, outputs, warnings
+
+
+def read_c3d(path: str | Path) -> GaitTrial:
+    """Read one C3D file (any vendor) as a trial; see the module docstring for what is handled."""
+    path = Path(path)
+    c = load_c3d_guarded(path)
+    params = c["parameters"]
+    rate = float(np.asarray(_param(params, "POINT", "RATE", [0.0])).ravel()[0])
+    if not rate > 0:
+        raise InputFileError("POINT:RATE is missing or not positive", path)
+    markers, outputs, warnings = _points(c, params)
+    n_frames = int(np.asarray(c["data"]["points"]).shape[2])
+    if n_frames < 2:
+        raise InputFileError(f"only {n_frames} frame(s) of data", path)
+    first_frame = int(c["header"]["points"]["first_frame"])
+    time = np.arange(n_frames) / rate
+    angles, angle_source = _angles(outputs, markers)
+    events, event_warnings = read_events(params, first_frame, rate, float(time[-1]))
+    warnings += event_warnings
+    frame = sagittal_frame(markers)
+    grf_time, grf, plate_notes = feet_grf(c, params, markers, frame, events, rate)
+    warnings += plate_notes
+    meta: dict[str, Any] = {
+        "rate_hz": rate,
+        "n_frames": n_frames,
+        "first_frame": first_frame + 1,
+        "angle_source": angle_source,
+        "marker_set": recognized_marker_set(markers),
+        "markers": sorted(markers),
+        "model_outputs": sorted(outputs),
+        "analog_labels": _labels(params, "ANALOG", np.asarray(c["data"]["analogs"]).shape[1]),
+        "analog_rate_hz": float(np.asarray(_param(params, "ANALOG", "RATE", [0.0])).ravel()[0]),
+        "n_force_plates": len(c["data"].get("platform") or []),
+        "warnings": warnings,
+    }
+    speed = None
+    if frame is not None:
+        pelvis = pelvis_centre(markers)
+        meta["pelvis_x"] = pelvis @ frame.forward
+        meta["foot_x"] = {s: _forward(foot_point(markers, s), frame) for s in ("r", "l")}
+        meta["toe_x"] = {s: _forward(foot_point(markers, s, "toe"), frame) for s in ("r", "l")}
+        speed = _mean_speed(time, meta["pelvis_x"])
+    leg = [_first_number(_param(params, "PROCESSING", k)) for k in ("LLegLength", "RLegLength")]
+    leg = [x for x in leg if x]
+    if leg:
+        meta["leg_length_m"] = float(np.mean(leg)) * 1e-3
+    height = _first_number(_param(params, "PROCESSING", "Height"))
+    return GaitTrial(
+        source=str(path),
+        kind="c3d",
+        time=time,
+        angles=angles,
+        events=events,
+        grf_time=grf_time,
+        grf=grf,
+        body_mass=_first_number(_param(params, "PROCESSING", "Bodymass")),
+        height=None if height is None else height * 1e-3,
+        speed=speed,
+        meta=meta,
+    )
+
+
+def _forward(p: np.ndarray | None, frame) -> np.ndarray | None:
+    return None if p is None else p @ frame.forward
+
+
+def _mean_speed(time: np.ndarray, x: np.ndarray) -> float | None:
+    good = np.isfinite(x)
+    if good.sum() < 10:
+        return None
+    slope = np.polyfit(time[good], x[good], 1)[0]
+    return float(abs(slope))
+
+
+def _angles(outputs: dict[str, np.ndarray], markers: dict[str, np.ndarray]) -> tuple[dict, str]:
+    """Plug-in Gait sagittal outputs when stored (X component, already clinical); else marker angles."""
+    angles: dict[str, np.ndarray] = {}
+    for key, label in PIG_ANGLES.items():
+        for side, letter in (("r", "R"), ("l", "L")):
+            xyz = outputs.get(letter + label)
+            if xyz is None or not np.isfinite(xyz[:, 0]).any() or not np.any(xyz[:, 0]):
+                continue
+            if key == "pelvis_tilt":
+                angles.setdefault("pelvis_tilt", xyz[:, 0].copy())
+            else:
+                angles[f"{key}_{side}"] = xyz[:, 0].copy()
+    if angles:
+        return angles, "Plug-in Gait model outputs"
+    from_markers = marker_angles(markers)
+    if from_markers:
+        return from_markers, f"markers ({recognized_marker_set(markers) or 'partial set'})"
+    return {}, "none"
