@@ -5,7 +5,9 @@ Mapping (OpenSim coordinate values as stored in qpos, rad):
 (OpenSim knee is negative in flexion), ``phi_ankle = pi/2 - ankle_angle`` (plantarflexion +);
 rates alike. ``forward_velocity`` is the pelvis_tx rate; ``load`` the vertical foot force over body
 weight. Muscle fibre length ``(actuator_length - lslack) / lopt`` (rigid tendon), velocity
-``actuator_velocity / lopt``, force ``-actuator_force / fmax`` (MuJoCo muscle force is negative).
+``actuator_velocity / lopt``, fibre force ``-actuator_force / (fmax * cos(pennation))``: MuJoCo's muscle
+force is negative and acts along the tendon, i.e. it is the fibre force times cos(pennation) (osim-rl
+feeds back fibre force / Fmax). ``fmax`` is the built value, after any weakness.
 """
 
 from __future__ import annotations
@@ -44,7 +46,8 @@ class SensorAdapter:
         self._qvel_idx = np.array([qvel[j] for j in (*joints, "pelvis_tx")], dtype=np.intp)
         self._lslack = np.array([m.lslack for m in gait_model.muscles], dtype=float)
         self._inv_lopt = 1.0 / np.array([m.lopt for m in gait_model.muscles], dtype=float)
-        self._neg_inv_fmax = -1.0 / np.array([m.fmax for m in gait_model.muscles], dtype=float)
+        along_tendon = [m.fmax * math.cos(m.pennation) for m in gait_model.muscles]
+        self._neg_inv_fmax = -1.0 / np.array(along_tendon, dtype=float)
         self._inv_weight = 1.0 / float(gait_model.body_weight)
         self._foot_grf = gait_model.foot_grf
 

@@ -179,10 +179,7 @@ class ReflexController:
         self._leg_excitations(leg_r, 0, s_hip, s_knee, s_ankle, u)
         self._leg_excitations(leg_l, 1, s_hip, s_knee, s_ankle, u)
         return np.array(
-            [
-                MAX_EXCITATION if x > MAX_EXCITATION else MIN_EXCITATION if x < MIN_EXCITATION else x
-                for x in u
-            ]
+            [MAX_EXCITATION if x > MAX_EXCITATION else MIN_EXCITATION if x < MIN_EXCITATION else x for x in u]
         )
 
     # ------------------------------------------------------------------------------------------------
