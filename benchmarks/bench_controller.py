@@ -70,7 +70,8 @@ def main() -> None:
             mujoco.mj_step(gm.model, sim)
 
     phys_us = _best_us(physics, max(1, args.calls // 20))
-    print(f"physics per 10 ms ({per_control} x mj_step at {gm.model.opt.timestep * 1e3:g} ms)  {phys_us:6.2f} us")
+    step_ms = gm.model.opt.timestep * 1e3
+    print(f"physics per 10 ms ({per_control} x mj_step at {step_ms:g} ms)  {phys_us:6.2f} us")
 
 
 if __name__ == "__main__":
