@@ -142,6 +142,8 @@ def read_c3d(path: str | Path) -> GaitTrial:
     warnings += event_warnings
     frame = sagittal_frame(markers)
     grf_time, grf, plate_notes = feet_grf(c, params, markers, frame, events, rate)
+    if not grf:
+        grf_time, grf = _analog_grf(c, params)
     warnings += plate_notes
     meta: dict[str, Any] = {
         "rate_hz": rate,
@@ -181,6 +183,24 @@ def read_c3d(path: str | Path) -> GaitTrial:
         speed=speed,
         meta=meta,
     )
+
+
+def _analog_grf(c: dict, params: dict) -> tuple[np.ndarray | None, dict[str, np.ndarray]]:
+    """Per-foot GRF stored as analog channels ``GRF_{R,L}_{FORE_AFT,VERTICAL}`` (gaitsim's own export)."""
+    analogs = np.asarray(c["data"]["analogs"], dtype=float)
+    if analogs.ndim != 3 or analogs.shape[1] == 0:
+        return None, {}
+    labels = _labels(params, "ANALOG", analogs.shape[1])
+    series = analogs[0]
+    grf = {}
+    for side, letter in (("right", "R"), ("left", "L")):
+        names = (f"GRF_{letter}_FORE_AFT", f"GRF_{letter}_VERTICAL")
+        if all(n in labels for n in names):
+            grf[side] = np.stack([series[labels.index(n)] for n in names], axis=1)
+    if not grf:
+        return None, {}
+    rate = float(np.asarray(_param(params, "ANALOG", "RATE", [0.0])).ravel()[0])
+    return np.arange(series.shape[1]) / rate, grf
 
 
 def _forward(p: np.ndarray | None, frame) -> np.ndarray | None:
