@@ -4,19 +4,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
+from test_control_reflex import params  # targets nominal, gains zero
 
-from gaitsim.control import CONTROL_PARAMS, Observation, ReflexController, delay_steps, muscle_index
-
-TARGETS = ("theta_tgt", "c0", "cv", "alpha_delta", "knee_sw_tgt", "knee_tgt", "knee_off_st", "ankle_tgt")
-
-
-def params(**values: float) -> np.ndarray:
-    p = np.array([1.0 if n in TARGETS else 0.0 for n in CONTROL_PARAMS.names])
-    for name, v in values.items():
-        p[CONTROL_PARAMS.index(name)] = v
-    return p
+from gaitsim.control import Observation, ReflexController, delay_steps, muscle_index
 
 
 @pytest.mark.parametrize(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -98,3 +99,16 @@ def test_angle_bounds_are_physiological_in_degrees():
     assert deg("knee_off_st") == pytest.approx((150.0, 180.0))
     assert deg("c0") == pytest.approx((35.0, 90.0))  # foot placed ahead of or below the hip
     assert deg("theta_tgt") == pytest.approx((-10.0, 30.0))
+
+
+def test_parameter_table_in_docs_matches_the_code():
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "controller.md").read_text()
+    rows = [
+        line.split("|") for line in doc.splitlines() if line.startswith("| ") and "`" in line.split("|")[2]
+    ]
+    table = {r[2].strip().strip("`"): r[4].strip() for r in rows if r[1].strip().isdigit()}
+    assert list(table) == list(CP_KEYS)
+    for name, bounds in table.items():
+        lo, hi = (float(v) for v in bounds.split("…"))
+        i = CONTROL_PARAMS.index(name)
+        assert (lo, hi) == pytest.approx((CONTROL_PARAMS.lower[i], CONTROL_PARAMS.upper[i]), abs=1e-3)

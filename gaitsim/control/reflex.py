@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitsim.control.observation import CONTACT_LOAD, N_MUSCLES, Observation
+from gaitsim.control.observation import CONTACT_LOAD, N_LEG_MUSCLES, Observation
 from gaitsim.control.parameters import CONTROL_PARAMS
 
 MIN_EXCITATION = 0.01
@@ -190,34 +190,23 @@ class ReflexController:
         ld, ph, pk, pa = obs.load, obs.phi_hip, obs.phi_knee, obs.phi_ankle
         dh, dk = obs.dphi_hip, obs.dphi_knee
         c_rf, c_vas, c_gas, c_sol = _FORCE_COLUMNS
-        n = N_MUSCLES // 2
-        return [
-            obs.theta,
-            obs.dtheta,
-            obs.forward_velocity,
-            ld[0],
-            ph[0] - 0.5 * pk[0],
-            dh[0] - 0.5 * dk[0],
-            ph[0],
-            pk[0],
-            dk[0],
-            pa[0],
-            f[c_rf],
-            f[c_vas],
-            f[c_gas],
-            f[c_sol],
-            ld[1],
-            ph[1] - 0.5 * pk[1],
-            dh[1] - 0.5 * dk[1],
-            ph[1],
-            pk[1],
-            dk[1],
-            pa[1],
-            f[c_rf + n],
-            f[c_vas + n],
-            f[c_gas + n],
-            f[c_sol + n],
-        ]
+        s = [obs.theta, obs.dtheta, obs.forward_velocity]
+        for leg in (0, 1):
+            k = leg * N_LEG_MUSCLES
+            s += (
+                ld[leg],
+                ph[leg] - 0.5 * pk[leg],
+                dh[leg] - 0.5 * dk[leg],
+                ph[leg],
+                pk[leg],
+                dk[leg],
+                pa[leg],
+                f[c_rf + k],
+                f[c_vas + k],
+                f[c_gas + k],
+                f[c_sol + k],
+            )
+        return s
 
     def _leg_excitations(
         self, ph: LegPhase, leg: int, sh: list[float], sk: list[float], sa: list[float], out: list[float]
