@@ -1,1 +1,50 @@
-"""gaitsim.report."""
+"""Clinician-facing gait reports: one self-contained HTML file or A4 PDF pages with the same content.
+
+``write_report(["run.h5"], "report.html")`` loads each input's cycles (:mod:`gaitsim.analysis`), compares
+them with speed-matched normative data and writes header, spatiotemporal table, kinematics, GRF,
+excitations with normal EMG timing, comparison table, gait variable scores, optimization convergence
+and the model over one cycle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from gaitsim.errors import ConfigError
+
+__all__ = ["REPORT_SUFFIXES", "write_report"]
+
+REPORT_SUFFIXES = (".html", ".pdf")
+
+
+def write_report(
+    sources: Sequence[str | Path],
+    out: str | Path,
+    *,
+    subject: str | Path | None = None,
+    normative: str = "schwartz2008",
+    title: str | None = None,
+    date: str | None = None,
+) -> Path:
+    """Build the report of ``sources`` and write it to ``out`` (``.html`` or ``.pdf``, chosen by suffix)."""
+    out = Path(out)
+    suffix = out.suffix.lower()
+    if suffix not in REPORT_SUFFIXES:
+        raise ConfigError(f"report must end in .html or .pdf, not {out.suffix or '(no suffix)'}", out)
+    from gaitsim.report.content import build_report
+
+    report = build_report(sources, subject=subject, normative=normative, title=title, date=date)
+    return write_built(report, out)
+
+
+def write_built(report, out: str | Path) -> Path:
+    """Write an already built report to ``out`` (``.html`` or ``.pdf``); building once serves both."""
+    out = Path(out)
+    if out.suffix.lower() == ".pdf":
+        from gaitsim.report.pdf import write_pdf
+
+        return write_pdf(report, out)
+    from gaitsim.report.html import write_html
+
+    return write_html(report, out)

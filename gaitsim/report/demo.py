@@ -1,0 +1,145 @@
+"""``gaitsim demo``: replay the shipped solutions and write their reports.
+
+The demo replays the free-speed solution and reports it against normative data. The showcase
+(``gaitsim demo --showcase -o reports``) replays every shipped solution and writes the paper's figure
+set from whatever ``reference_data/solutions/`` holds: free speed vs normative, the speed sweep, and
+weakness conditions beside the free-speed baseline.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from gaitsim.errors import GaitsimError, InputFileError
+from gaitsim.paths import reference_file
+
+SOLUTIONS_DIR = ("solutions",)
+FREE_SPEED_GLOB = "free_speed*.h5"
+
+
+def solutions_dir() -> Path:
+    """Where the shipped solutions live (``reference_data/solutions``)."""
+    return reference_file(*SOLUTIONS_DIR)
+
+
+def free_speed_solution(folder: Path | None = None) -> Path:
+    """The shipped free-speed solution (the first ``free_speed*.h5`` by name)."""
+    folder = folder or solutions_dir()
+    found = sorted(folder.glob(FREE_SPEED_GLOB))
+    if not found:
+        raise InputFileError(
+            f"no shipped free-speed solution ({FREE_SPEED_GLOB}) in this installation", folder
+        )
+    return found[0]
+
+
+def run_demo(
+    out_dir: str | Path, *, echo: Callable[[str], None] = print, solution: Path | None = None
+) -> list[Path]:
+    """Replay the free-speed solution into ``out_dir`` and write ``report.html`` and ``report.pdf`` there."""
+    from gaitsim.replay import replay_file
+    from gaitsim.report import write_built
+    from gaitsim.report.content import build_report
+
+    out_dir = Path(out_dir)
+    solution = solution or free_speed_solution()
+    echo(f"replaying {solution.name} ...")
+    results = replay_file(solution, out_dir / "free_speed.h5")
+    echo("writing the report ...")
+    report = build_report([results], title="gaitsim demo: free-speed walking against normative data")
+    return [
+        results,
+        write_built(report, out_dir / "report.html"),
+        write_built(report, out_dir / "report.pdf"),
+    ]
+
+
+@dataclass(frozen=True)
+class Replayed:
+    """A shipped solution replayed: where its results file is and what condition it is."""
+
+    solution: Path
+    results: Path
+    target_speed: float | None
+    weakness: dict[str, float]
+
+
+def run_showcase(
+    out_dir: str | Path, *, echo: Callable[[str], None] = print, folder: Path | None = None
+) -> list[Path]:
+    """Replay every shipped solution and write one report per figure group (HTML and PDF each)."""
+    from gaitsim.replay import replay_file
+    from gaitsim.results import read_results
+
+    out_dir = Path(out_dir)
+    folder = folder or solutions_dir()
+    solutions = sorted(folder.glob("*.h5"))
+    if not solutions:
+        raise InputFileError("no shipped solutions (*.h5) to replay", folder)
+    written: list[Path] = []
+    with tempfile.TemporaryDirectory(prefix="gaitsim-showcase-") as tmp:
+        replayed = []
+        for solution in solutions:
+            echo(f"replaying {solution.name} ...")
+            results = replay_file(solution, Path(tmp) / solution.name)
+            res = read_results(results)
+            replayed.append(Replayed(solution, results, res.target_speed, dict(res.weakness)))
+        for name, title, group in showcase_groups(replayed):
+            echo(f"writing {name} ({len(group)} inputs) ...")
+            written += _write_pair(out_dir, name, title, [r.results for r in group], echo)
+    return written
+
+
+#: Weakened muscle -> (file stem, title) of its paper figure pair.
+WEAKNESS_FIGURES: dict[str, tuple[str, str]] = {
+    "GAS": ("gas_weakness", "Gastrocnemius weakness against full strength (paper Figs 7\u20138)"),
+    "SOL": ("sol_weakness", "Soleus weakness against full strength (paper Figs 9\u201310)"),
+}
+
+
+def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Replayed]]]:
+    """The figure groups (file stem, title, inputs), each only when its solutions are shipped.
+
+    Free speed vs normative (paper Fig 3); the speed sweep, free speed included (Figs 4–6); one group
+    per set of weakened muscles beside the full-strength free-speed walk (GAS: Figs 7–8, SOL: Figs 9–10).
+    """
+    free = [r for r in replayed if r.target_speed is None and not r.weakness][:1]
+    groups = []
+    if free:
+        groups.append(("free_speed", "Free-speed walking against normative data (paper Fig 3)", free))
+    sweep = [r for r in replayed if r.target_speed is not None and not r.weakness]
+    if sweep:
+        groups.append(
+            ("speed_sweep", "Walking speed sweep (paper Figs 4\u20136)", free + sorted(sweep, key=_speed))
+        )
+    by_muscles: dict[str, list[Replayed]] = {}
+    for r in replayed:
+        if r.weakness:
+            by_muscles.setdefault("+".join(sorted(r.weakness)), []).append(r)
+    for muscles, weak in sorted(by_muscles.items()):
+        stem, title = WEAKNESS_FIGURES.get(
+            muscles,
+            (f"{muscles.lower().replace('+', '_')}_weakness", f"{muscles} weakness against full strength"),
+        )
+        weak = sorted(weak, key=lambda r: sorted(r.weakness.values()), reverse=True)
+        groups.append((stem, title, free + weak))
+    return groups
+
+
+def _speed(r: Replayed) -> float:
+    return float(r.target_speed or 0.0)
+
+
+def _write_pair(out_dir: Path, name: str, title: str, inputs: list[Path], echo) -> list[Path]:
+    from gaitsim.report import write_built
+    from gaitsim.report.content import build_report
+
+    try:
+        report = build_report(inputs, title=title)
+    except GaitsimError as exc:
+        echo(f"skipping {name}: {exc}")
+        return []
+    return [write_built(report, out_dir / f"{name}.html"), write_built(report, out_dir / f"{name}.pdf")]
