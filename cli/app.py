@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from typing import Annotated
 
 import click
@@ -72,6 +73,12 @@ def _root(
     ] = False,
 ) -> None:
     """Predictive simulation of human walking for clinical gait analysis."""
+    warnings.showwarning = _one_line_warning
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Library warnings reach the user as one line, like errors."""
+    typer.echo(f"gaitsim: warning: {str(message).splitlines()[0]}", err=True)
 
 
 def _register_commands() -> None:

@@ -7,7 +7,9 @@ target speed) make a new scenario from the stored one, so the new file records w
 
 from __future__ import annotations
 
+import hashlib
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +50,7 @@ def outcome_to_results(
             strikes, offs = contact_events(tr.time, tr.grf[:, s, 1], thr)
             events[f"foot_strike_{side}"] = strikes
             events[f"foot_off_{side}"] = offs
+    provenance = {**(provenance or {}), "model_sha256": model_fingerprint(scenario)}
     reward = dict(outcome.weighted)
     reward.update({f"raw_{k}": v for k, v in outcome.terms.as_dict().items()})
     reward["total"] = outcome.reward
@@ -68,8 +71,13 @@ def outcome_to_results(
         trajectory=tr,
         events=events,
         optimization=optimization or {},
-        provenance=provenance or {},
+        provenance=provenance,
     )
+
+
+def model_fingerprint(scenario: Scenario) -> str:
+    """SHA-256 of the scenario's generated MJCF: a replay on another model is not the same walk."""
+    return hashlib.sha256(model_for(scenario).mjcf.encode()).hexdigest()
 
 
 def replay(
@@ -94,6 +102,13 @@ def replay(
         overrides["model"] = {"weakness": dict(weakness)}
     if overrides:
         scenario = scenario.replace(**overrides)
+    stored = src.provenance.get("model_sha256")
+    if stored and weakness is None and stored != model_fingerprint(scenario):
+        warnings.warn(
+            f"{solution}: the model differs from the one this solution was found on; "
+            "the replay may not reproduce the stored walk",
+            stacklevel=2,
+        )
     outcome = run_episode(scenario, src.params, src.init_state, record=True)
     provenance = {"kind": "replay", "solution": str(solution), "solution_provenance": src.provenance}
     res = outcome_to_results(scenario, src.params, src.init_state, outcome, provenance=provenance)

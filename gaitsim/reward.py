@@ -4,9 +4,11 @@
 
 with, within one footstep, r_steps = sum dt (its duration, s), J_vel = |sum (v_pel - v_tgt) dt| (m),
 J_pel = sum theta_pel^2 dt (rad^2 s), J_mul = sum_k e_k^2 dt (s). A footstep ends, and its terms are
-paid, when a foot makes a new ground contact (load rising above the contact threshold); with
-``min_step_length > 0`` only a contact landing that far ahead of the other foot counts, which is how
-"not unnecessarily small steps" is made precise. J_vel is dropped at free speed.
+paid, when a foot makes a new ground contact (load rising above the contact threshold). With
+``min_step_length > 0`` a contact counts only if the foot lands at least that far ahead of the last
+counted landing (either foot; at t = 0, the foremost foot): this is how "not unnecessarily small
+steps" is made precise — taps in place, shuffles and a forward foot tapped again earn nothing, while
+every step of a forward walk counts. J_vel is dropped at free speed.
 """
 
 from __future__ import annotations
@@ -65,9 +67,11 @@ class PaperReward:
         self._pel_int = 0.0
         self._mul_int = 0.0
 
-    def reset(self, loads: np.ndarray) -> None:
-        """Start an episode; ``loads`` (2,) are the feet's vertical GRF in body weights (right, left)."""
+    def reset(self, loads: np.ndarray, foot_x: np.ndarray) -> None:
+        """Start an episode; ``loads`` (2,) are the feet's vertical GRF in body weights (right, left),
+        ``foot_x`` (2,) their forward positions (m)."""
         self.terms = RewardTerms()
+        self._last_landing = float(np.max(foot_x))
         self._reset_footstep()
         self.step_times = []
         thr = self.cfg.contact_threshold
@@ -99,7 +103,10 @@ class PaperReward:
             now = bool(loads[side] > thr)
             if now and not self._contact[side]:
                 min_len = self.cfg.min_step_length
-                if min_len <= 0.0 or foot_x[side] - foot_x[1 - side] >= min_len:
+                if min_len <= 0.0:
+                    self._close_footstep(time)
+                elif foot_x[side] - self._last_landing >= min_len:
+                    self._last_landing = float(foot_x[side])
                     self._close_footstep(time)
             self._contact[side] = now
 

@@ -133,7 +133,7 @@ def run_episode(
     ctrl.reset(obs)
     u = ctrl.step(obs)
     ep.set_activation(u)
-    reward.reset(gm.foot_grf(ep.data)[:, 1] / bw)
+    reward.reset(gm.foot_grf(ep.data)[:, 1] / bw, ep.foot_x())
     if rec is not None:
         rec.record(ep, u)
     x0 = ep.forward_position

@@ -28,7 +28,7 @@ def _walk(reward: PaperReward, contacts: list[tuple[int, int]], *, vx=1.0, tilt=
 
 def test_alive_only_while_standing_still():
     rw = PaperReward(RewardConfig(), target_speed=0.0, dt=DT)
-    rw.reset(np.array([1.0, 1.0]))
+    rw.reset(np.array([1.0, 1.0]), np.zeros(2))
     _walk(rw, [(1, 1)] * 100)
     assert rw.terms.alive == pytest.approx(1.0)  # 100 steps x 0.01
     assert rw.terms.n_steps == 0
@@ -38,7 +38,7 @@ def test_alive_only_while_standing_still():
 def test_one_footstep_terms_by_hand():
     # 50 steps with the right foot in the air, then it lands: one footstep of 0.5 s.
     rw = PaperReward(RewardConfig(), target_speed=1.3, dt=DT)
-    rw.reset(np.array([0.0, 1.0]))
+    rw.reset(np.array([0.0, 1.0]), np.zeros(2))
     _walk(rw, [(0, 1)] * 49 + [(1, 1)], vx=1.0, tilt=0.1, e=0.2)
     t = rw.terms
     assert t.n_steps == 1
@@ -54,7 +54,7 @@ def test_one_footstep_terms_by_hand():
 
 def test_weighted_components_sum_exactly_to_total():
     rw = PaperReward(RewardConfig(w_steps=3.0, w_pel=7.0), target_speed=1.0, dt=DT)
-    rw.reset(np.array([0.0, 0.0]))
+    rw.reset(np.array([0.0, 0.0]), np.zeros(2))
     pattern = ([(1, 0)] * 30 + [(0, 1)] * 30) * 4
     _walk(rw, pattern, vx=1.2, tilt=-0.05)
     w = rw.terms.weighted(rw.cfg, free_speed=False)
@@ -62,22 +62,28 @@ def test_weighted_components_sum_exactly_to_total():
     assert rw.terms.n_steps == 8  # every alternation is a new contact
 
 
-def test_min_step_length_ignores_taps_in_place():
+def test_min_step_length_counts_forward_progress_only():
     cfg = RewardConfig(min_step_length=0.2)
     rw = PaperReward(cfg, target_speed=0.0, dt=DT)
-    rw.reset(np.array([0.0, 1.0]))
-    # right foot taps down twice, but lands beside the left foot (0.05 m ahead): no footstep
+    rw.reset(np.array([0.0, 1.0]), np.array([0.0, 0.0]))
+    # right foot taps down twice beside the left foot (0.05 m ahead): no footstep
     contacts = [(0, 1)] * 10 + [(1, 1)] * 5 + [(0, 1)] * 10 + [(1, 1)] * 5
     _walk(rw, contacts, foot_x=[(0.05, 0.0)] * len(contacts))
     assert rw.terms.n_steps == 0
-    # landing 0.3 m ahead counts
+    # landing 0.3 m ahead counts; the footstep ran from t = 0 to this landing
     _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.3, 0.0)] * 6)
     assert rw.terms.n_steps == 1
-    assert rw.terms.steps == pytest.approx(0.36)  # the footstep ran from t=0 to the qualifying landing
+    assert rw.terms.steps == pytest.approx(0.36)
+    # tapping that forward foot again at the same spot earns nothing
+    _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.3, 0.0)] * 6)
+    assert rw.terms.n_steps == 1
+    # the left foot landing 0.35 m beyond the last landing (x = 0.65) counts
+    _walk(rw, [(1, 0)] * 5 + [(1, 1)], foot_x=[(0.3, 0.65)] * 6)
+    assert rw.terms.n_steps == 2
 
 
 def test_costs_are_paid_per_completed_footstep_only():
     rw = PaperReward(RewardConfig(), target_speed=0.0, dt=DT)
-    rw.reset(np.array([1.0, 1.0]))
+    rw.reset(np.array([1.0, 1.0]), np.zeros(2))
     _walk(rw, [(1, 1)] * 20, tilt=0.5, e=1.0)
     assert rw.terms.pel == 0.0 and rw.terms.mul == 0.0
