@@ -206,3 +206,33 @@ def test_closed_loop_runs_finite_and_in_bounds(gm, adapter):
             mujoco.mj_step(gm.model, d)
     assert d.time == pytest.approx(0.3)
     assert sum(w.number for w in d.warning) == 0  # MuJoCo resets the state silently on instability
+
+
+# osim-rl's 2D initial pose (reference/controller/osim-rl_init_pose_2D.txt) as OpenSim coordinates:
+# osim-rl sets pelvis_tilt = -trunk_lean, hip_flexion = -hip_flex, knee_angle = knee_extend,
+# ankle_angle = -ankle_flex.
+OSIM_RL_POSE = {
+    "pelvis_tilt": -0.2012303881285583,
+    "hip_flexion_r": 0.6952390849304798,
+    "knee_angle_r": -0.3231075259785814,
+    "ankle_angle_r": -0.1709011708233401,
+    "hip_flexion_l": 0.05282323914341899,
+    "knee_angle_l": -0.8041966456860847,
+    "ankle_angle_l": 0.1745329251994329,
+}
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_airborne_start_puts_the_leg_with_the_lower_ankle_in_stance(gm, adapter, mirror):
+    pose = dict(OSIM_RL_POSE)
+    if mirror:
+        for j in ("hip_flexion", "knee_angle", "ankle_angle"):
+            pose[f"{j}_r"], pose[f"{j}_l"] = pose[f"{j}_l"], pose[f"{j}_r"]
+    d = posed(gm, **pose)  # pelvis 1 m up: both feet in the air
+    o = adapter.read(d)
+    assert o.load == [0.0, 0.0]
+    lower = R if xpos(gm, d, "foot_r")[1] < xpos(gm, d, "foot_l")[1] else L
+    assert lower == (L if mirror else R)  # osim-rl starts this pose with the right leg in stance
+    ctrl = ReflexController(np.ones(len(CONTROL_PARAMS)))
+    ctrl.reset(o)
+    assert ctrl.phase[lower] == "stance" and ctrl.phase[1 - lower] == "swing"

@@ -172,13 +172,17 @@ def test_reset_takes_phases_from_foot_contact():
     assert ctrl.phase == ("stance", "stance")
 
 
-def test_reset_in_the_air_puts_the_trailing_leg_in_stance():
-    # right hip extended 0.3 rad (leg behind), left flexed: osim-rl's initial pose
+def test_reset_in_the_air_puts_the_lower_foot_in_stance():
     ctrl = ReflexController(params())
-    ctrl.reset(obs(load=(0.0, 0.0), phi_hip=(PI + 0.3, PI - 0.1)))
+    # left knee flexed 50 deg (a swing leg), right nearly straight
+    ctrl.reset(obs(load=(0.0, 0.0), phi_knee=(PI - 0.1, PI - 0.9)))
     assert ctrl.phase == ("stance", "swing")
-    ctrl.reset(obs(load=(0.0, 0.0), phi_hip=(PI - 0.1, PI + 0.3)))
+    # both knees straight; right leg swung 0.5 rad forward reaches less far down than the vertical left
+    ctrl.reset(obs(load=(0.0, 0.0), phi_hip=(PI - 0.5, PI)))
     assert ctrl.phase == ("swing", "stance")
+    # same legs, but the pelvis pitched 0.5 rad forward brings the right leg vertical and the left behind
+    ctrl.reset(obs(load=(0.0, 0.0), phi_hip=(PI - 0.5, PI), theta=0.5))
+    assert ctrl.phase == ("stance", "swing")
 
 
 def test_stance_and_swing_switch_on_contact_edges_with_threshold_01():

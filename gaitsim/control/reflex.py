@@ -44,6 +44,15 @@ def delay_steps(delay_s: float, control_dt: float) -> int:
     return max(0, math.ceil(delay_s / control_dt - 1e-9))
 
 
+def foot_reach(obs: Observation, leg: int) -> float:
+    """How far below the hip the ankle of ``leg`` reaches, in thigh lengths / 2 (equal segments).
+
+    Hip-ankle distance is ``2 l sin(phi_knee / 2)``; its angle from the forward horizontal in the
+    world is ``alpha + theta``. Used only to pick the stance leg of a start with both feet in the air.
+    """
+    return math.sin(0.5 * obs.phi_knee[leg]) * math.sin(obs.leg_angle(leg) + obs.theta)
+
+
 @dataclass(slots=True)
 class LegPhase:
     """State-machine flags of one leg. Stance sub-flag ``swing_init``; swing sub-flags in order of use."""
@@ -118,16 +127,15 @@ class ReflexController:
     def reset(self, obs: Observation) -> None:
         """Start a new trial from ``obs``: loaded feet start in stance, unloaded feet in swing.
 
-        If neither foot is loaded (a model dropped onto the ground), the leg further behind (larger
-        leg angle) starts in stance and the other in swing, as in osim-rl's initial pose where the
-        trailing right leg stands. The delay lines are filled with ``obs`` (a constant past).
+        If neither foot is loaded (a model dropped onto the ground), the leg whose foot reaches lower
+        starts in stance and the other in swing; see :func:`foot_reach`. The delay lines are filled
+        with ``obs`` (a constant past).
         """
         s = self._sense(obs)
         contact = [s[_LEG0 + _LOAD] > CONTACT_LOAD, s[_LEG0 + _PER_LEG + _LOAD] > CONTACT_LOAD]
         stance = list(contact)
         if not any(contact):
-            behind = 0 if s[_LEG0 + _ALPHA] >= s[_LEG0 + _PER_LEG + _ALPHA] else 1
-            stance[behind] = True
+            stance[0 if foot_reach(obs, 0) >= foot_reach(obs, 1) else 1] = True
         self.legs = (LegPhase(), LegPhase())
         for leg, st, c in zip(self.legs, stance, contact, strict=True):
             if st:
