@@ -244,9 +244,12 @@ def test_swing_subphases_follow_knee_and_leg_angle():
     assert ctrl.legs[L].stop_leg and ctrl.legs[L].hold_knee and not ctrl.legs[L].hold_leg
     # 4 leg past target: hold_knee off; 5 leg retracting (dalpha > 0): hold_leg
     s4 = {"phi_knee": k, "phi_hip": hip_for(alpha_tgt - 0.01, k), "dphi_hip": -1.0}
-    s5 = {"phi_knee": k, "phi_hip": hip_for(alpha_tgt - 0.01, k), "dphi_hip": 0.5}
+    s5 = {"phi_knee": k, "phi_hip": hip_for(alpha_tgt - 0.01, k), "dphi_hip": 0.01}  # dalpha just > 0
+    s5_not_yet = dict(s5, dphi_hip=-0.01)
     ctrl, _ = swing_sequence(p, {"phi_knee": PI}, {"phi_knee": k}, s3, s4)
     assert not ctrl.legs[L].hold_knee and not ctrl.legs[L].hold_leg
+    ctrl, _ = swing_sequence(p, {"phi_knee": PI}, {"phi_knee": k}, s3, s4, s5_not_yet)
+    assert not ctrl.legs[L].hold_leg
     ctrl, _ = swing_sequence(p, {"phi_knee": PI}, {"phi_knee": k}, s3, s4, s5)
     assert ctrl.legs[L].hold_leg and ctrl.phase == ("stance", "swing")
     # touch-down clears every swing flag
