@@ -58,9 +58,19 @@ def _extrema(time: np.ndarray, signal: np.ndarray, *, maxima: bool) -> np.ndarra
     span = float(np.ptp(s))
     if span <= 0:
         return np.empty(0)
-    peaks, _ = find_peaks(s, distance=max(1, int(MIN_STRIDE_S * rate)), prominence=0.3 * span)
-    # peaks inside a long gap are invented by the interpolation: drop them
-    keep = [p for p in peaks if good[max(p - 2, 0) : p + 3].any()]
+    # pad with the minimum so a peak two samples from either end still gets its full prominence
+    padded = np.concatenate([[s.min()], s, [s.min()]])
+    peaks, _ = find_peaks(padded, distance=max(1, int(MIN_STRIDE_S * rate)), prominence=0.3 * span)
+    peaks = peaks - 1
+    n = s.size
+    keep = [
+        p
+        for p in peaks
+        if 2 <= p <= n - 3
+        and s[p] > s[p - 2]
+        and s[p] > s[p + 2]
+        and good[p - 2 : p + 3].any()  # not invented by interpolating across a long gap
+    ]
     return time[np.asarray(keep, dtype=int)]
 
 

@@ -145,5 +145,5 @@ def write_c3d(res, path: Path) -> None:
     if res.body_mass:
         c.add_parameter("PROCESSING", "Bodymass", [float(res.body_mass)])
     c.add_parameter("PROCESSING", "Units", ["angles deg clinical signs; GRF N fore-aft +, vertical up +"])
-    with atomic_path(path) as tmp:
+    with atomic_path(path, suffix=".tmp.c3d") as tmp:  # ezc3d writes elsewhere unless the name ends .c3d
         c.write(str(tmp))

@@ -209,14 +209,16 @@ def marker_angles(points: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
             hip = find(points, "trochanter", side)
         knee = _mid(find(points, "knee_lat", side), find(points, "knee_med", side))
         ankle = _mid(find(points, "ankle_lat", side), find(points, "ankle_med", side))
-        if knee is None or ankle is None:
+        if knee is None:
+            continue
+        thigh = None if hip is None else _angle_deg(frame.project(knee - hip))
+        if thigh is not None and tilt is not None:
+            angles[f"hip_{side}"] = thigh + tilt
+        if ankle is None:
             continue
         shank = _angle_deg(frame.project(ankle - knee))
-        if hip is not None:
-            thigh = _angle_deg(frame.project(knee - hip))
+        if thigh is not None:
             angles[f"knee_{side}"] = thigh - shank
-            if tilt is not None:
-                angles[f"hip_{side}"] = thigh + tilt
         heel = find(points, "heel", side)
         toe = find(points, "toe", side)
         if toe is None:

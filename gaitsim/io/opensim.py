@@ -85,18 +85,20 @@ def read_storage(path: str | Path) -> Storage:
         if "=" in line:
             key, _, value = line.partition("=")
             header[key.strip().lower()] = value.strip()
-    body = [line for line in lines[end + 1 :] if line.strip()]
+    body = [(n, line) for n, line in enumerate(lines[end + 1 :], start=end + 2) if line.strip()]
     if not body:
         raise InputFileError("no column labels after 'endheader'", path)
-    labels = body[0].split("\t") if "\t" in body[0] else body[0].split()
-    labels = [x.strip() for x in labels if x.strip()]
+    first = body[0][1]
+    labels = [x.strip() for x in (first.split("\t") if "\t" in first else first.split()) if x.strip()]
     if not labels or labels[0].lower() != "time":
-        raise InputFileError(f"first column is {labels[0] if labels else '(none)'!r}, expected 'time'", path)
+        found = repr(labels[0]) if labels else "(none)"
+        raise InputFileError(f"first column is {found}, expected 'time'", path)
     rows = []
-    for number, line in enumerate(body[1:], start=end + 3):
+    last = body[-1][0]
+    for number, line in body[1:]:
         fields = line.split()
         if len(fields) != len(labels):
-            if number == end + 2 + len(body) and rows:  # a cut-off last line: keep what came before
+            if number == last and rows:  # a cut-off last line: keep the rows before it
                 break
             raise InputFileError(f"line {number}: {len(fields)} values for {len(labels)} columns", path)
         try:

@@ -1,0 +1,178 @@
+"""C3D reader on real lab files: events as stored, Plug-in Gait angles, marker angles, force plates."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import ezc3d
+import numpy as np
+import pytest
+
+from gaitsim.analysis import gait_cycles
+from gaitsim.io import read_trial
+from gaitsim.io.c3d import read_events, strip_prefix
+from gaitsim.io.c3d_check import load_c3d_guarded
+from gaitsim.io.markers import marker_angles
+
+C3D = Path(__file__).parent / "data" / "c3d"
+GOOD = sorted(p.name for p in C3D.glob("*.c3d"))
+
+
+@pytest.fixture(scope="module")
+def pig():
+    return read_trial(C3D / "PiG_Motion-FlatFoot-Full.c3d")
+
+
+@pytest.mark.parametrize("name", GOOD)
+def test_every_good_file_reads_with_its_own_rate_and_frame_count(name):
+    raw = ezc3d.c3d(str(C3D / name))
+    trial = read_trial(C3D / name)
+    assert trial.rate == pytest.approx(float(raw["parameters"]["POINT"]["RATE"]["value"][0]))
+    assert trial.time.size == raw["data"]["points"].shape[2]
+    assert trial.kind == "c3d"
+
+
+def test_absolute_event_times_are_moved_to_the_trial_clock(pig):
+    # stored (EVENT:TIMES, seconds): right strikes 1.53 2.54 3.57 4.59; the trial starts at frame 148
+    start = (148 - 1) / 100.0
+    assert np.allclose(pig.events["foot_strike_r"], np.array([1.53, 2.54, 3.57, 4.59]) - start, atol=1e-6)
+    assert np.allclose(pig.events["foot_off_l"], np.array([2.65, 3.66]) - start, atol=1e-6)
+
+
+def test_flat_event_times_are_minutes_seconds_pairs():
+    trial = read_trial(C3D / "FunctionalWalk.c3d")
+    # TIMES comes back flat (22 values) for 11 events; left strikes 5.05, 6.1167, 7.1833 s; first frame 480 at 120 Hz
+    assert np.allclose(trial.events["foot_strike_l"], np.array([5.05, 6.116667, 7.183333]) - 479 / 120, atol=1e-4)
+    assert sum(len(v) for v in trial.events.values()) == 11
+
+
+def test_numbered_and_prefixed_event_labels_are_recognized():
+    params = {
+        "EVENT": {
+            "LABELS": {"value": ["Foot Strike1", "Matt:Foot Off", "Foot Strike2", "Something else"]},
+            "CONTEXTS": {"value": ["Right", "Right", "Right", "Left"]},
+            "TIMES": {"value": np.array([[0.0, 0.0, 1.0, 0.0], [0.5, 1.1, 0.6, 0.9]])},
+        }
+    }
+    events, warnings = read_events(params, first_frame=0, rate=100.0, duration=70.0)
+    assert np.allclose(events["foot_strike_r"], [0.5, 60.6])  # 1 min 0.6 s
+    assert np.allclose(events["foot_off_r"], [1.1])
+    assert warnings == []
+    assert strip_prefix("Matt:RKneeAngles") == "RKneeAngles"
+
+
+def test_prefixed_point_labels_give_plug_in_gait_angles():
+    trial = read_trial(C3D / "sub_labels.c3d")
+    assert trial.meta["angle_source"] == "Plug-in Gait model outputs"
+    assert {"hip_r", "knee_r", "ankle_r", "knee_l"} <= set(trial.angles)
+    assert sum(len(v) for v in trial.events.values()) == 8
+
+
+def test_plug_in_gait_knee_is_the_stored_x_component(pig):
+    raw = ezc3d.c3d(str(C3D / "PiG_Motion-FlatFoot-Full.c3d"))
+    labels = raw["parameters"]["POINT"]["LABELS"]["value"]
+    stored = raw["data"]["points"][0, labels.index("RKneeAngles"), :]
+    assert np.allclose(pig.angles["knee_r"], stored)
+    assert np.nanmax(pig.angles["knee_r"]) == pytest.approx(54.28, abs=0.01)  # read by hand
+
+
+def _markers(name: str) -> dict:
+    from gaitsim.io.c3d import _points
+
+    c = load_c3d_guarded(C3D / name)
+    markers, _, _ = _points(c, c["parameters"])
+    return markers
+
+
+@pytest.mark.parametrize("name", ["PiG_Motion-FlatFoot-Full.c3d", "FunctionalWalk.c3d", "PlugInC3D.c3d"])
+def test_marker_knee_agrees_with_the_files_own_plug_in_gait_knee(name):
+    from_markers = marker_angles(_markers(name))
+    stored = read_trial(C3D / name).angles
+    for key in ("knee_r", "knee_l", "hip_r", "pelvis_tilt"):
+        a, b = from_markers[key], stored[key]
+        good = np.isfinite(a) & np.isfinite(b)
+        r = np.corrcoef(a[good], b[good])[0, 1]
+        assert r >= 0.95, (key, r)
+        assert abs(np.mean(a[good] - b[good])) < 5.0, key  # no sign flip or gross offset
+
+
+def test_marker_ankle_tracks_plug_in_gait_ankle():
+    from_markers = marker_angles(_markers("PiG_Motion-FlatFoot-Full.c3d"))
+    stored = read_trial(C3D / "PiG_Motion-FlatFoot-Full.c3d").angles
+    for key in ("ankle_r", "ankle_l"):
+        r = np.corrcoef(from_markers[key], stored[key])[0, 1]
+        assert r >= 0.9, (key, r)
+
+
+def test_file_without_model_outputs_gets_marker_angles_and_walks_toward_minus_x():
+    trial = read_trial(C3D / "Gait.c3d")
+    assert trial.meta["angle_source"].startswith("markers (Plug-in Gait")
+    assert trial.meta["pelvis_x"][np.isfinite(trial.meta["pelvis_x"])].size > 100
+    good = np.isfinite(trial.angles["knee_r"])
+    assert 50 < np.max(trial.angles["knee_r"][good]) < 75  # swing-phase knee flexion
+    assert -10 < np.min(trial.angles["knee_r"][good]) < 10  # near-extension in stance
+    raw = ezc3d.c3d(str(C3D / "Gait.c3d"))
+    rasi = raw["data"]["points"][0, raw["parameters"]["POINT"]["LABELS"]["value"].index("RASI"), :]
+    rasi = rasi[np.isfinite(rasi)]
+    assert rasi[-1] < rasi[0]  # it does walk toward -x, and the speed still comes out positive
+    assert 1.2 < trial.speed < 1.7
+
+
+def test_mass_and_height_come_from_processing(pig):
+    assert pig.body_mass == pytest.approx(47.5)
+    assert pig.height == pytest.approx(1.505)
+
+
+def test_force_plates_give_per_foot_grf_matching_the_plate_peaks(pig):
+    raw = ezc3d.c3d(str(C3D / "PiG_Motion-FlatFoot-Full.c3d"), extract_forceplat_data=True)
+    plate_peaks = sorted(float(p["force"][2].max()) for p in raw["data"]["platform"])
+    foot_peaks = sorted(float(np.nanmax(pig.grf[s][:, 1])) for s in ("right", "left"))
+    assert np.allclose(foot_peaks, plate_peaks, atol=1.0)
+    # each plate contact starts within two frames of a stored foot strike of the foot it was given to
+    for side, key in (("right", "foot_strike_r"), ("left", "foot_strike_l")):
+        loaded = np.flatnonzero(pig.grf[side][:, 1] > 20.0)
+        onset = pig.grf_time[loaded[0]]
+        assert np.min(np.abs(pig.events[key] - onset)) < 0.02
+
+
+def test_grf_is_in_body_weights_over_stance_with_braking_then_propulsion(pig):
+    right = gait_cycles(pig).side("r")
+    vertical, _, n = right.curve("grf", "vertical")
+    fore_aft, _, _ = right.curve("grf", "fore_aft")
+    assert n == 1  # one right-foot plate strike
+    assert 0.9 < vertical.max() < 1.3
+    assert vertical[0] < 0.2 and vertical[-1] < 0.2
+    assert fore_aft[:30].min() < -0.05 and fore_aft[70:].max() > 0.05
+
+
+def test_trial_without_events_gets_them_from_plates_and_markers():
+    trial = read_trial(C3D / "Eb015pi.c3d")
+    assert trial.events == {}
+    raw = ezc3d.c3d(str(C3D / "Eb015pi.c3d"), extract_forceplat_data=True)
+    rate = float(raw["parameters"]["ANALOG"]["RATE"]["value"][0])
+    onsets = []
+    for plate in raw["data"]["platform"]:
+        fz = plate["force"][2] - np.percentile(plate["force"][2], 5)  # these plates were not zeroed
+        onsets.append(np.flatnonzero(fz > 20.0)[0] / rate)
+    cycles = gait_cycles(trial)
+    assert cycles.meta["event_source"]["r"] == "grf"
+    assert np.allclose(sorted(onsets), cycles.side("r").strikes[0], atol=0.02)
+    assert cycles.meta["event_source"]["l"] == "markers (Zeni 2008)"
+    assert 0.2 < cycles.speed < 0.35  # a very slow walk: 2 m in 8 s
+
+
+def test_nan_gaps_in_markers_leave_complete_cycles():
+    trial = read_trial(C3D / "PlugInC3D.c3d")
+    assert np.isnan(trial.angles["knee_r"]).sum() > 50  # the file has gaps
+    right = gait_cycles(trial).side("r")
+    mean, _, n = right.curve("angle", "knee")
+    assert n == 1
+    assert 35 < mean.min() and mean.max() < 85  # crouch gait: knee 38–82 deg as documented
+
+
+def test_already_normalized_cycle_is_returned_sample_for_sample():
+    trial = read_trial(C3D / "Analysis.c3d")  # 101 frames, strikes at 0 and 1 s
+    right = gait_cycles(trial).side("r")
+    assert right.n_cycles == 1
+    assert np.allclose(right.angles["knee"][0], trial.angles["knee_r"])
+    assert right.toe_off_pct[0] == pytest.approx(58.37, abs=0.01)  # Foot Off stored at 0.5837 s
