@@ -23,13 +23,29 @@ EXIT_USER_ERROR = 2
 EXIT_INTERNAL_ERROR = 3
 
 
+# Help, exit and usage errors pass through; Typer >= 0.2x raises its own (vendored click) classes for them.
+_CLICK_FLOW: tuple[type[BaseException], ...] = (
+    click.exceptions.Exit,
+    click.exceptions.Abort,
+    click.ClickException,
+    typer.Exit,
+    typer.Abort,
+)
+try:
+    from typer._click.exceptions import ClickException as _TyperClickException
+
+    _CLICK_FLOW += (_TyperClickException,)
+except ImportError:  # older Typer uses click's classes, already listed
+    pass
+
+
 class GaitsimGroup(TyperGroup):
     """Top-level group that reports library errors as one line on stderr."""
 
     def invoke(self, ctx: click.Context):  # noqa: D102
         try:
             return super().invoke(ctx)
-        except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
+        except _CLICK_FLOW:
             raise
         except GaitsimError as exc:
             _fail(str(exc), EXIT_USER_ERROR)
