@@ -8,7 +8,9 @@ paid, when a foot makes a new ground contact (load rising above the contact thre
 ``min_step_length > 0`` a contact counts only if the foot lands at least that far ahead of the last
 counted landing (either foot; at t = 0, the foremost foot): this is how "not unnecessarily small
 steps" is made precise — taps in place, shuffles and a forward foot tapped again earn nothing, while
-every step of a forward walk counts. J_vel is dropped at free speed.
+every step of a forward walk counts. With ``alternate_feet`` a counted landing must also be by the
+other foot than the last one (hopping or limping on one leg earns nothing). J_vel is dropped at
+free speed.
 """
 
 from __future__ import annotations
@@ -72,6 +74,7 @@ class PaperReward:
         ``foot_x`` (2,) their forward positions (m)."""
         self.terms = RewardTerms()
         self._last_landing = float(np.max(foot_x))
+        self._last_foot = -1
         self._reset_footstep()
         self.step_times = []
         thr = self.cfg.contact_threshold
@@ -102,13 +105,18 @@ class PaperReward:
         for side in (0, 1):
             now = bool(loads[side] > thr)
             if now and not self._contact[side]:
-                min_len = self.cfg.min_step_length
-                if min_len <= 0.0:
-                    self._close_footstep(time)
-                elif foot_x[side] - self._last_landing >= min_len:
+                if self._counts(side, foot_x):
                     self._last_landing = float(foot_x[side])
+                    self._last_foot = side
                     self._close_footstep(time)
             self._contact[side] = now
+
+    def _counts(self, side: int, foot_x) -> bool:
+        """Whether a new contact of foot ``side`` is a footstep under the configured rule."""
+        cfg = self.cfg
+        if cfg.alternate_feet and side == self._last_foot:
+            return False
+        return cfg.min_step_length <= 0.0 or foot_x[side] - self._last_landing >= cfg.min_step_length
 
     def _close_footstep(self, time: float) -> None:
         t = self.terms

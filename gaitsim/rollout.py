@@ -146,10 +146,10 @@ def run_episode(
         obs = adapter.read(ep.data)
         reward.update(
             time=ep.time,
-            forward_velocity=ep.forward_velocity,
-            pelvis_tilt=ep.pelvis_tilt,
+            forward_velocity=obs.forward_velocity,
+            pelvis_tilt=obs.theta,  # = -pelvis_tilt; only its square enters J_pel
             excitation=u,
-            loads=gm.foot_grf(ep.data)[:, 1] / bw,
+            loads=obs.load,
             foot_x=ep.foot_x(),
         )
         u = ctrl.step(obs)

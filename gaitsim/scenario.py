@@ -64,6 +64,8 @@ class RewardConfig:
     #: a new contact ends a footstep only if the foot lands at least this far (m) ahead of the last
     #: counted landing; 0 = every new contact is a footstep (the paper's rule taken literally)
     min_step_length: float = 0.0
+    #: a new contact counts only if made by the other foot than the last counted one
+    alternate_feet: bool = False
 
 
 @dataclass(frozen=True)

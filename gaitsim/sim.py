@@ -111,9 +111,10 @@ class Episode:
         if d.time < self.time - 0.5 * self.control_dt:
             return "numerical instability (MuJoCo reset the state)"
         ty = d.qpos[self._ty]
-        if not math.isfinite(ty) or not np.isfinite(d.qvel).all():
-            return "numerical failure (non-finite state)"
-        if np.abs(d.qvel).max() > _MAX_SPEED:
+        fastest = np.abs(d.qvel).max()
+        if not (math.isfinite(ty) and fastest < _MAX_SPEED):  # NaN fails every comparison
+            if not (math.isfinite(ty) and math.isfinite(fastest)):
+                return "numerical failure (non-finite state)"
             return "numerical blow-up (joint speed beyond 200 rad/s)"
         if ty < self.fall_height:
             return f"pelvis below {self.fall_height:.2f} m"

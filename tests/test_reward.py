@@ -87,3 +87,15 @@ def test_costs_are_paid_per_completed_footstep_only():
     rw.reset(np.array([1.0, 1.0]), np.zeros(2))
     _walk(rw, [(1, 1)] * 20, tilt=0.5, e=1.0)
     assert rw.terms.pel == 0.0 and rw.terms.mul == 0.0
+
+
+def test_alternate_feet_ignores_a_hop_on_the_same_leg():
+    cfg = RewardConfig(min_step_length=0.2, alternate_feet=True)
+    rw = PaperReward(cfg, target_speed=0.0, dt=DT)
+    rw.reset(np.array([0.0, 1.0]), np.array([0.0, 0.0]))
+    _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.3, 0.0)] * 6)  # right lands ahead: counts
+    assert rw.terms.n_steps == 1
+    _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.8, 0.0)] * 6)  # right again, further: a hop
+    assert rw.terms.n_steps == 1
+    _walk(rw, [(1, 0)] * 5 + [(1, 1)], foot_x=[(0.8, 1.2)] * 6)  # then left: counts
+    assert rw.terms.n_steps == 2
