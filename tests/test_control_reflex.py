@@ -336,6 +336,13 @@ def test_excitations_are_clipped_to_001_and_1():
     assert excitation(u, "tib_ant", R) == 0.01  # 0.71 - 1.5*6 clipped
 
 
+def test_a_nan_sensor_never_reaches_the_muscles():
+    o = obs(load=(1.0, 0.0), force={("soleus", R): float("nan")})
+    _, u = run(params(SOL_1_FG=1.0, TA_5_PG=1.0, TA_5_G_SOL=1.0), o)
+    assert np.all(np.isfinite(u))
+    assert excitation(u, "soleus", R) == 0.01
+
+
 def test_random_observations_stay_within_bounds_and_are_deterministic():
     rng = np.random.default_rng(7)
     p = CONTROL_PARAMS.lower + rng.random(37) * (CONTROL_PARAMS.upper - CONTROL_PARAMS.lower)

@@ -121,7 +121,8 @@ class ReflexController:
     @property
     def phase(self) -> tuple[str, str]:
         """``("stance"|"swing", ...)`` for (right, left), for logging."""
-        return tuple("stance" if leg.stance else "swing" for leg in self.legs)  # type: ignore[return-value]
+        right, left = self.legs
+        return ("stance" if right.stance else "swing", "stance" if left.stance else "swing")
 
     # ------------------------------------------------------------------------------------------------
     def reset(self, obs: Observation) -> None:
@@ -147,7 +148,7 @@ class ReflexController:
         self._head = 0
 
     def step(self, obs: Observation) -> np.ndarray:
-        """One control step -> excitations (18,) in MUSCLE_NAMES order, clipped to [0.01, 1].
+        """One control step -> excitations (18,) in MUSCLE_NAMES order, clipped to [0.01, 1] (never NaN).
 
         Calls :meth:`reset` first if it has not been called.
         """
@@ -186,8 +187,12 @@ class ReflexController:
         u: list[float] = []
         self._leg_excitations(leg_r, 0, s_hip, s_knee, s_ankle, u)
         self._leg_excitations(leg_l, 1, s_hip, s_knee, s_ankle, u)
+        # clip; a NaN (from a NaN sensor) fails both tests and becomes MIN_EXCITATION
         return np.array(
-            [MAX_EXCITATION if x > MAX_EXCITATION else MIN_EXCITATION if x < MIN_EXCITATION else x for x in u]
+            [
+                MAX_EXCITATION if x > MAX_EXCITATION else x if x >= MIN_EXCITATION else MIN_EXCITATION
+                for x in u
+            ]
         )
 
     # ------------------------------------------------------------------------------------------------
