@@ -63,17 +63,14 @@ def fit_knee_pivot() -> dict:
     }
 
 
-def frozen_path(muscle: str, knee_pivot: dict) -> list[dict]:
-    """Sites from the .osim points: moving points at knee 0, conditional points kept if active at q = 0."""
+def frozen_path(muscle: str, *, all_conditional: bool = False) -> list[dict]:
+    """Sites from the .osim points: moving points at knee 0, conditional points kept if active at q = 0
+    (or all of them with ``all_conditional``)."""
     place = placements()
-    knee_origin = np.array([*knee_pivot["pivot_in_femur"], 0.0]) + np.array(
-        [*knee_pivot["tibia_origin_from_pivot"], 0.0]
-    )
-    osim_origin = np.array([*tibia_origin_osim(np.array([0.0]))[0], 0.0])
     sites = []
     for point in osim_muscle(muscle)["path"]:
         loc = np.array(point["location"], dtype=float)
-        if point["kind"] == "ConditionalPathPoint":
+        if point["kind"] == "ConditionalPathPoint" and not all_conditional:
             lo, hi = point["active_range"]
             if not lo <= 0.0 <= hi:
                 continue
@@ -81,9 +78,6 @@ def frozen_path(muscle: str, knee_pivot: dict) -> list[dict]:
             loc = np.array([float(simm_spline(point["splines"][a])(0.0)) for a in "xyz"])
         p = place[point["body"]]
         pos = p.apply(loc)
-        if p.mj_body.startswith("tibia"):
-            # Same point of the world at q = 0 although the pin knee moves the tibia origin slightly.
-            pos = pos + osim_origin - knee_origin
         sites.append({"body": p.mj_body, "pos": pos.tolist(), "from": point["name"]})
     return sites
 
@@ -136,7 +130,8 @@ def fit_joint_limits() -> list[dict]:
 def main() -> None:
     knee = fit_knee_pivot()
     previous = json.loads(OUT.read_text()) if OUT.exists() else {}
-    paths = previous.get("muscle_paths") or {m: frozen_path(f"{m}_r", knee) for m, _ in LEG_MUSCLES}
+    paths = previous.get("muscle_paths") if "--refreeze" not in sys.argv else None
+    paths = paths or {m: frozen_path(f"{m}_r") for m, _ in LEG_MUSCLES}
     fitted = {
         "source": "tools/fit_model.py from osim_tables.json (gait9dof18musc.osim, model credits CC BY 3.0)",
         "units": "m, rad, N, N*m/rad; positions in MuJoCo body frames (x forward, y up, z right)",

@@ -57,9 +57,10 @@ def muscle_specs(weakness: Mapping[str, float] | None = None) -> tuple[MuscleSpe
     return tuple(specs)
 
 
-def _actuator_spec(spec: MuscleSpec) -> ActuatorSpec:
+def _actuator_spec(spec: MuscleSpec, fitted: Mapping | None = None) -> ActuatorSpec:
     m = osim_muscle(spec.name)
-    shape = fitted_tables()["muscle_shapes"][spec.name.removesuffix("_r").removesuffix("_l")]
+    shapes = (fitted_tables() if fitted is None else fitted)["muscle_shapes"]
+    shape = shapes[spec.name.removesuffix("_r").removesuffix("_l")]
     return ActuatorSpec(
         name=spec.name,
         force=spec.fmax * math.cos(spec.pennation),
@@ -120,8 +121,12 @@ def build_model(weakness: Mapping[str, float] | None = None, *, timestep: float 
     dt = DEFAULT_TIMESTEP if timestep is None else float(timestep)
     if not 0.0 < dt <= 0.02 or not math.isfinite(dt):
         raise ConfigError(f"timestep must be in (0, 0.02] s, got {timestep!r}")
-    muscles = muscle_specs(weakness)
-    mjcf = build_mjcf([_actuator_spec(s) for s in muscles], timestep=dt)
+    return assemble(muscle_specs(weakness), timestep=dt)
+
+
+def assemble(muscles: tuple[MuscleSpec, ...], *, timestep: float, fitted: Mapping | None = None) -> GaitModel:
+    """Compile the model for given muscles; ``fitted`` overrides the shipped fitted table (fitting tools)."""
+    mjcf = build_mjcf([_actuator_spec(s, fitted) for s in muscles], timestep=timestep, fitted=fitted)
     model = copy.copy(_compiled(mjcf))
     body_mass = float(sum(model.body_mass))
     gravity = float(np.linalg.norm(model.opt.gravity))

@@ -16,7 +16,7 @@ from gaitsim.model.skeleton import Inertial, Placement, fused_inertial, placemen
 from gaitsim.model.tables import fitted_tables, osim_body, osim_tables
 
 #: Default integration step (s); see docs/model.md for the stability/speed measurements behind it.
-DEFAULT_TIMESTEP = 0.004
+DEFAULT_TIMESTEP = 0.005  # must divide the 0.01 s control interval (gaitsim.sim.Episode)
 
 
 def _fmt(values: float | Sequence[float]) -> str:
@@ -103,11 +103,6 @@ def body_element(name: str, pos: Sequence[float], children: Sequence[str]) -> st
     return _element("body", {"name": name, "pos": pos}, children)
 
 
-def tendon_element(muscle: str, sites: Sequence[str]) -> str:
-    """A spatial tendon (the muscle's path) through its sites in order."""
-    return _element("spatial", {"name": muscle}, [_element("site", {"site": s}) for s in sites])
-
-
 def limit_tendon_element(name: str, joint: str, stiffness: float, deadband: Sequence[float]) -> str:
     """A joint-limit spring: fixed tendon on one joint, no force inside ``deadband`` (rad), linear outside."""
     return _element(
@@ -158,24 +153,86 @@ def grf_sensor_element(side: str) -> str:
     )
 
 
-def _leg_bodies(side: str, place: Mapping[str, Placement], sites: Mapping[str, list[str]]) -> str:
-    fitted = fitted_tables()
+def wrap_cylinder_element(name: str, pos: Sequence[float], radius: float) -> str:
+    """A wrapping cylinder (axis z, the joint axes' direction) that only tendons see: no contact, no mass."""
+    return _element(
+        "geom",
+        {
+            "name": name,
+            "type": "cylinder",
+            "pos": pos,
+            "size": (radius, 0.02),
+            "contype": 0,
+            "conaffinity": 0,
+            "mass": 0,
+            "group": 3,
+        },
+    )
+
+
+def _path_for_side(points: Sequence[Mapping], side: str) -> list[dict]:
+    """A right-leg path table turned into one side's elements (left: mirrored about z = 0)."""
+    out = []
+    for p in points:
+        entry = dict(p)
+        entry["body"] = p["body"].replace("_r", f"_{side}")
+        if side != "r":
+            entry["pos"] = mirrored(p["pos"])
+            if "side" in p:
+                entry["side"] = mirrored(p["side"])
+        out.append(entry)
+    return out
+
+
+@dataclass
+class _PathParts:
+    """Per MuJoCo body, the elements it carries; per muscle, the tendon's children in path order."""
+
+    body_elements: dict[str, list[str]]
+    tendon_children: dict[str, list[str]]
+
+
+def _path_parts(paths: Mapping[str, Sequence[Mapping]]) -> _PathParts:
+    bodies: dict[str, list[str]] = {"pelvis": []}
+    bodies.update({f"{seg}_{s}": [] for s in SIDES for seg in ("femur", "tibia", "foot")})
+    children: dict[str, list[str]] = {}
+    for side in SIDES:
+        for base, points in paths.items():
+            muscle = f"{base}_{side}"
+            refs = []
+            for k, p in enumerate(_path_for_side(points, side), start=1):
+                if "wrap" in p:
+                    geom, side_site = f"{muscle}_wrap{k}", f"{muscle}_side{k}"
+                    bodies[p["body"]] += [
+                        wrap_cylinder_element(geom, p["pos"], p["radius"]),
+                        site_element(side_site, p["side"]),
+                    ]
+                    refs.append(_element("geom", {"geom": geom, "sidesite": side_site}))
+                else:
+                    site = f"{muscle}_p{k}"
+                    bodies[p["body"]].append(site_element(site, p["pos"]))
+                    refs.append(_element("site", {"site": site}))
+            children[muscle] = refs
+    return _PathParts(bodies, children)
+
+
+def _leg_bodies(side: str, place: Mapping[str, Placement], fitted: Mapping, parts: _PathParts) -> str:
     knee = fitted["knee"]
     pivot = np.array([*knee["pivot_in_femur"], 0.0])
     offset = np.array([*knee["tibia_origin_from_pivot"], 0.0])
-    contact = osim_tables()["contact"]
     spheres = [
         contact_sphere_element(s["name"], place[s["body"]].apply(s["location"]), s["radius"])
-        for s in contact["spheres"]
+        for s in osim_tables()["contact"]["spheres"]
         if s["body"].endswith(f"_{side}")
     ]
+    own = parts.body_elements
     foot = body_element(
         f"foot_{side}",
         osim_body(f"talus_{side}")["joint"]["location_in_parent"],
         [
             hinge_element(f"ankle_angle_{side}"),
             inertial_element(fused_inertial(f"foot_{side}", place)),
-            *sites[f"foot_{side}"],
+            *own[f"foot_{side}"],
             *spheres,
         ],
     )
@@ -185,7 +242,7 @@ def _leg_bodies(side: str, place: Mapping[str, Placement], sites: Mapping[str, l
         [
             hinge_element(f"knee_angle_{side}", -offset),
             inertial_element(fused_inertial(f"tibia_{side}", place)),
-            *sites[f"tibia_{side}"],
+            *own[f"tibia_{side}"],
             foot,
         ],
     )
@@ -195,7 +252,7 @@ def _leg_bodies(side: str, place: Mapping[str, Placement], sites: Mapping[str, l
         [
             hinge_element(f"hip_flexion_{side}"),
             inertial_element(fused_inertial(f"femur_{side}", place)),
-            *sites[f"femur_{side}"],
+            *own[f"femur_{side}"],
             tibia,
         ],
     )
@@ -206,33 +263,11 @@ def mirrored(pos: Sequence[float]) -> list[float]:
     return [pos[0], pos[1], -pos[2]]
 
 
-def muscle_sites(side: str) -> dict[str, list[tuple[str, list[float]]]]:
-    """Per muscle of one side: (MuJoCo body, position) of each path site, from the fitted tables."""
-    out = {}
-    for muscle, points in fitted_tables()["muscle_paths"].items():
-        out[f"{muscle}_{side}"] = [
-            (p["body"].replace("_r", f"_{side}"), p["pos"] if side == "r" else mirrored(p["pos"]))
-            for p in points
-        ]
-    return out
-
-
-def build_mjcf(actuators: Sequence[ActuatorSpec], *, timestep: float) -> str:
-    """The complete MJCF document; ``actuators`` in actuator order."""
+def build_mjcf(actuators: Sequence[ActuatorSpec], *, timestep: float, fitted: Mapping | None = None) -> str:
+    """The complete MJCF document; ``actuators`` in actuator order; ``fitted`` overrides the shipped table."""
+    fitted = fitted_tables() if fitted is None else fitted
     place = placements()
-    fitted = fitted_tables()
-    site_elems: dict[str, list[str]] = {
-        b: [] for b in ("pelvis",) + tuple(f"{seg}_{s}" for s in SIDES for seg in ("femur", "tibia", "foot"))
-    }
-    tendon_sites: dict[str, list[str]] = {}
-    for side in SIDES:
-        for muscle, points in muscle_sites(side).items():
-            names = []
-            for k, (body, pos) in enumerate(points):
-                site = f"{muscle}_p{k + 1}"
-                site_elems[body].append(site_element(site, pos))
-                names.append(site)
-            tendon_sites[muscle] = names
+    parts = _path_parts(fitted["muscle_paths"])
     pelvis = body_element(
         "pelvis",
         (0.0, 0.0, 0.0),
@@ -241,28 +276,30 @@ def build_mjcf(actuators: Sequence[ActuatorSpec], *, timestep: float) -> str:
             slide_element("pelvis_ty", "0 1 0"),
             hinge_element("pelvis_tilt"),
             inertial_element(fused_inertial("pelvis", place)),
-            *site_elems["pelvis"],
-            *[_leg_bodies(s, place, site_elems) for s in SIDES],
+            *parts.body_elements["pelvis"],
+            *[_leg_bodies(s, place, fitted, parts) for s in SIDES],
         ],
     )
     limits = [
         limit_tendon_element(f"limit_{lim['joint']}", lim["joint"], lim["stiffness"], lim["deadband"])
         for lim in fitted["joint_limits"]
     ]
-    tendons = [tendon_element(a.name, tendon_sites[a.name]) for a in actuators] + limits
-    gravity = osim_tables()["gravity"]
+    tendons = [_element("spatial", {"name": a.name}, parts.tendon_children[a.name]) for a in actuators]
     option = _element(
         "option",
-        {"timestep": timestep, "gravity": gravity, "integrator": "implicitfast", "cone": "pyramidal"},
-        [_element("flag", {"energy": "enable"})],
+        {
+            "timestep": timestep,
+            "gravity": osim_tables()["gravity"],
+            "integrator": "implicitfast",
+            "cone": "pyramidal",
+        },
     )
-    parts = [
+    sections = [
         _element("compiler", {"angle": "radian", "autolimits": "true"}),
         option,
-        _element("size", {"memory": "1M"}),
         _section("worldbody", [floor_element(fitted["contact"]), pelvis]),
-        _section("tendon", tendons),
+        _section("tendon", tendons + limits),
         _section("actuator", [muscle_actuator_element(a) for a in actuators]),
         _section("sensor", [grf_sensor_element(s) for s in SIDES]),
     ]
-    return '<mujoco model="gait9dof18musc">\n' + "\n".join(parts) + "\n</mujoco>\n"
+    return '<mujoco model="gait9dof18musc">\n' + "\n".join(sections) + "\n</mujoco>\n"
