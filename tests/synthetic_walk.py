@@ -22,7 +22,17 @@ FIRST_STRIKE = {"r": 0.5, "l": 1.0}
 MUSCLES = tuple(
     f"{m}_{s}"
     for s in ("r", "l")
-    for m in ("hamstrings", "bifemsh", "glut_max", "iliopsoas", "rect_fem", "vasti", "gastroc", "soleus", "tib_ant")
+    for m in (
+        "hamstrings",
+        "bifemsh",
+        "glut_max",
+        "iliopsoas",
+        "rect_fem",
+        "vasti",
+        "gastroc",
+        "soleus",
+        "tib_ant",
+    )
 )
 
 
@@ -75,7 +85,9 @@ def results() -> Results:
     for k, s in enumerate(("r", "l")):
         grf[:, k, 1] = vertical_grf(t, s)
         grf[:, k, 0] = 0.2 * MASS * 9.80665 * np.sin(2 * np.pi * phase(t, s) / STANCE) * (grf[:, k, 1] > 0)
-    excitation = np.stack([0.5 + 0.4 * np.sin(2 * np.pi * phase(t, m[-1]) + j) for j, m in enumerate(MUSCLES)], 1)
+    excitation = np.stack(
+        [0.5 + 0.4 * np.sin(2 * np.pi * phase(t, m[-1]) + j) for j, m in enumerate(MUSCLES)], 1
+    )
     ev = {}
     for s in ("r", "l"):
         ev[f"foot_strike_{s}"], ev[f"foot_off_{s}"] = events(s)

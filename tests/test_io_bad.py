@@ -113,7 +113,7 @@ def test_trial_without_events_or_plates_or_markers_is_a_clear_error(tmp_path):
 
 
 def test_missing_labels_leave_the_other_angles(tmp_path):
-    """A Plug-in Gait file with the right ankle/foot and left knee markers deleted: what can be, is computed."""
+    """Right ankle/foot and left knee markers deleted from a Plug-in Gait file: the rest is computed."""
     import ezc3d
 
     src = ezc3d.c3d(str(DATA / "c3d" / "Gait.c3d"))

@@ -41,8 +41,11 @@ def test_absolute_event_times_are_moved_to_the_trial_clock(pig):
 
 def test_flat_event_times_are_minutes_seconds_pairs():
     trial = read_trial(C3D / "FunctionalWalk.c3d")
-    # TIMES comes back flat (22 values) for 11 events; left strikes 5.05, 6.1167, 7.1833 s; first frame 480 at 120 Hz
-    assert np.allclose(trial.events["foot_strike_l"], np.array([5.05, 6.116667, 7.183333]) - 479 / 120, atol=1e-4)
+    # TIMES comes back flat (22 values) for 11 events; left strikes 5.05, 6.1167, 7.1833 s;
+    # first frame 480 at 120 Hz
+    assert np.allclose(
+        trial.events["foot_strike_l"], np.array([5.05, 6.116667, 7.183333]) - 479 / 120, atol=1e-4
+    )
     assert sum(len(v) for v in trial.events.values()) == 11
 
 

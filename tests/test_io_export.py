@@ -60,7 +60,10 @@ def _same_curves(a, b, quantities=(("angle", ("pelvis_tilt", "hip", "knee", "ank
         assert sa.n_cycles == sb.n_cycles > 0
         for quantity, keys in quantities:
             for key in keys:
-                assert np.allclose(sa.curve(quantity, key)[0], sb.curve(quantity, key)[0], atol=atol), (side, key)
+                assert np.allclose(sa.curve(quantity, key)[0], sb.curve(quantity, key)[0], atol=atol), (
+                    side,
+                    key,
+                )
 
 
 def test_mot_round_trip_gives_the_same_angle_curves(sim, tmp_path):

@@ -201,6 +201,6 @@ def write_storage(
         "endheader",
         "\t".join(labels),
     ]
-    lines += ["\t".join(f"{v:.8f}" for v in row) for row in data]
+    lines += ["\t".join(f"{v:.10g}" for v in row) for row in data]
     with atomic_path(path) as tmp:
         tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -1,0 +1,124 @@
+"""``gaitsim compare``, ``inspect`` and ``export`` through the CLI runner (and one real subprocess)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import synthetic_walk as walk
+from typer.testing import CliRunner
+
+from gaitsim_cli.app import app
+
+DATA = Path(__file__).parent / "data"
+GOOD_C3D = sorted((DATA / "c3d").glob("*.c3d"))
+GOOD_OPENSIM = sorted((DATA / "opensim").glob("*.[ms]*"))
+BAD = sorted((DATA / "c3d" / "bad").glob("*.c3d"))
+runner = CliRunner()
+
+
+def _ok(args: list[str]):
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    return result
+
+
+def _one_line_error(args: list[str], needle: str):
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("gaitsim: error: ")
+    assert needle in lines[0]
+    assert "Traceback" not in result.output
+    return lines[0]
+
+
+@pytest.mark.parametrize("path", GOOD_C3D + GOOD_OPENSIM, ids=lambda p: p.name)
+def test_inspect_every_good_file(path):
+    out = _ok(["inspect", str(path)]).stdout
+    assert out.startswith(str(path))
+    assert "events stored in the file" in out and "side R:" in out and "side L:" in out
+
+
+@pytest.mark.parametrize("path", GOOD_C3D, ids=lambda p: p.name)
+def test_compare_every_good_c3d_with_speed_matched_normative_data(path):
+    data = json.loads(_ok(["compare", str(path), "schwartz2008:auto", "--side", "both", "--json"]).stdout)
+    assert data["b"].startswith("Schwartz 2008")
+    joints = {k for side in data["sides"].values() for k in side}
+    assert joints & {"hip", "knee", "ankle", "grf_vertical"}
+    for side in data["sides"].values():
+        for metrics in side.values():
+            assert {"r", "rmse", "lag"} <= set(metrics)
+
+
+def test_compare_table_and_csv(tmp_path):
+    out = tmp_path / "table.csv"
+    text = _ok(
+        ["compare", str(DATA / "c3d" / "PiG_Motion-FlatFoot-Full.c3d"), "schwartz2008:Free", "-o", str(out)]
+    )
+    assert "knee" in text.stdout and "rmse" in text.stdout
+    table = pd.read_csv(out)
+    assert list(table.columns[:4]) == ["side", "curve", "r", "rmse"]
+    assert set(table["curve"]) == {"pelvis_tilt", "hip", "knee", "ankle", "grf_vertical"}
+
+
+def test_compare_normative_first_matches_the_other_sources_speed():
+    data = json.loads(
+        _ok(
+            ["compare", "schwartz2008:auto", str(DATA / "c3d" / "Eb015pi.c3d"), "--side", "R", "--json"]
+        ).stdout
+    )
+    assert data["a"] == "Schwartz 2008 VerySlow"  # Eb015pi walks at about 0.26 m/s
+    assert set(data["sides"]["r"]) == {"grf_vertical"}  # that file has no recognized marker set
+
+
+def test_simulation_against_its_own_export_is_a_perfect_match(tmp_path):
+    sim = walk.write(tmp_path / "walk.h5")
+    mot = tmp_path / "walk.c3d"
+    assert "wrote" in _ok(["export", str(sim), "--format", "c3d", "-o", str(mot)]).stdout
+    data = json.loads(_ok(["compare", str(sim), str(mot), "--side", "both", "--json"]).stdout)
+    for side in ("r", "l"):
+        for key in ("pelvis_tilt", "hip", "knee", "ankle", "grf_vertical"):
+            metrics = data["sides"][side][key]
+            assert metrics["r"] == pytest.approx(1.0) and metrics["rmse"] < 1e-3 and metrics["lag"] == 0
+
+
+@pytest.mark.parametrize("path", BAD, ids=lambda p: p.name)
+def test_bad_c3d_files_are_one_line_errors(path):
+    for command in (["inspect", str(path)], ["compare", str(path), "schwartz2008:Free"]):
+        _one_line_error(command, str(path))
+
+
+def test_sources_without_cycles_or_curves_are_clear_errors():
+    _one_line_error(
+        ["compare", str(DATA / "opensim" / "subject01_walk_ID.sto"), "schwartz2008:Free"],
+        "no complete gait cycle",
+    )
+    _one_line_error(["compare", str(DATA / "c3d" / "Analysis.c3d"), "schwartz2008:Brisk"], "unknown Schwartz")
+    _one_line_error(
+        ["compare", str(DATA / "c3d" / "Analysis.c3d"), "schwartz2008:Free", "--side", "X"], "side"
+    )
+    _one_line_error(
+        ["export", str(DATA / "c3d" / "Analysis.c3d"), "--format", "mot", "-o", "/tmp/never.mot"],
+        "not an HDF5 file",
+    )
+
+
+def test_real_subprocess_reports_a_hanging_file_in_one_line():
+    bad = DATA / "c3d" / "bad" / "bad_parameter_section.c3d"
+    done = subprocess.run(
+        [sys.executable, "-c", "from gaitsim_cli.app import main; main()", "inspect", str(bad)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        f"gaitsim: error: {bad}: malformed parameter section: unreadable name at byte 5771"
+    ]
+    assert done.stdout == ""
