@@ -16,7 +16,10 @@ def report(
             help="Results .h5 files (or any source `compare` accepts: .c3d, .mot, schwartz2008:Free)."
         ),
     ],
-    output: Annotated[Path, typer.Option("-o", "--output", help="Report file: report.html or report.pdf.")],
+    output: Annotated[
+        list[Path],
+        typer.Option("-o", "--output", help="Report file, .html or .pdf; repeat for both (built once)."),
+    ],
     subject: Annotated[
         str | None, typer.Option("--subject", help="A measured trial (.c3d, .mot) drawn over the simulation.")
     ] = None,
@@ -32,8 +35,9 @@ def report(
     from gaitsim.report import write_report
 
     start = time.perf_counter()
-    path = write_report(inputs, output, subject=subject, normative=normative, title=title)
-    typer.echo(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB, {time.perf_counter() - start:.1f} s)")
+    for path in write_report(inputs, output, subject=subject, normative=normative, title=title):
+        typer.echo(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    typer.echo(f"done in {time.perf_counter() - start:.1f} s")
 
 
 def demo(

@@ -20,26 +20,28 @@ REPORT_SUFFIXES = (".html", ".pdf")
 
 def write_report(
     sources: Sequence[str | Path],
-    out: str | Path,
+    out: str | Path | Sequence[str | Path],
     *,
     subject: str | Path | None = None,
     normative: str = "schwartz2008",
     title: str | None = None,
     date: str | None = None,
-) -> Path:
-    """Build the report of ``sources`` and write it to ``out`` (``.html`` or ``.pdf``, chosen by suffix)."""
-    out = Path(out)
-    suffix = out.suffix.lower()
-    if suffix not in REPORT_SUFFIXES:
-        raise ConfigError(f"report must end in .html or .pdf, not {out.suffix or '(no suffix)'}", out)
+) -> list[Path]:
+    """Build the report of ``sources`` once and write it to each ``out`` (``.html`` or ``.pdf`` by suffix)."""
+    targets = [Path(out)] if isinstance(out, str | Path) else [Path(p) for p in out]
+    for target in targets:
+        if target.suffix.lower() not in REPORT_SUFFIXES:
+            raise ConfigError(
+                f"report must end in .html or .pdf, not {target.suffix or '(no suffix)'}", target
+            )
     from gaitsim.report.content import build_report
 
     report = build_report(sources, subject=subject, normative=normative, title=title, date=date)
-    return write_built(report, out)
+    return [write_built(report, target) for target in targets]
 
 
 def write_built(report, out: str | Path) -> Path:
-    """Write an already built report to ``out`` (``.html`` or ``.pdf``); building once serves both."""
+    """Write an already built report to ``out`` (``.html`` or ``.pdf``)."""
     out = Path(out)
     if out.suffix.lower() == ".pdf":
         from gaitsim.report.pdf import write_pdf

@@ -7,6 +7,7 @@ only lay it out, so both always carry the same content.
 from __future__ import annotations
 
 import datetime as dt
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import partial
@@ -96,7 +97,7 @@ def build_report(
 
     ``normative`` is ``"schwartz2008"`` (class matched to each input's speed), a fixed set such as
     ``"schwartz2008:Free"``, or ``"none"``. ``date`` (ISO) defaults to today (UTC), the only line that
-    differs between two runs on the same inputs.
+    differs between two runs on the same inputs (``SOURCE_DATE_EPOCH`` fixes it too).
     """
     if not sources:
         raise ConfigError("give at least one input file")
@@ -194,10 +195,18 @@ def build_report(
     )
     return Report(
         title or f"Gait report: {names}",
-        date or dt.datetime.now(dt.UTC).date().isoformat(),
+        date or report_date(),
         header,
         tuple(sections),
     )
+
+
+def report_date() -> str:
+    """Today (UTC, ISO), or the date of ``SOURCE_DATE_EPOCH`` when set, for reproducible reports."""
+    epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
+    if epoch.isdigit():
+        return dt.datetime.fromtimestamp(int(epoch), dt.UTC).date().isoformat()
+    return dt.datetime.now(dt.UTC).date().isoformat()
 
 
 def _scenario_words(inp: ReportInput) -> str:
