@@ -122,7 +122,9 @@ def run_episode(
     horizon = task.duration if duration is None else float(duration)
     ep = Episode(gm, control_dt=task.control_dt, fall_height=task.fall_height)
     adapter = SensorAdapter(gm)
-    ctrl = ReflexController(np.asarray(params, dtype=float), delays=scenario.controller.delays)
+    ctrl = ReflexController(
+        np.asarray(params, dtype=float), delays=scenario.controller.delays, control_dt=ep.control_dt
+    )
     reward = PaperReward(scenario.reward, target_speed=task.target_speed, dt=ep.control_dt)
     bw = gm.body_weight
     n_steps = int(round(horizon / ep.control_dt))
