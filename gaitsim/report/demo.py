@@ -46,6 +46,7 @@ def run_demo(
 
     out_dir = Path(out_dir)
     solution = solution or free_speed_solution()
+    out_dir.mkdir(parents=True, exist_ok=True)
     echo(f"replaying {solution.name} ...")
     results = replay_file(solution, out_dir / "free_speed.h5")
     echo("writing the report ...")

@@ -1,0 +1,79 @@
+"""``gaitsim demo``: replay the shipped solution and write both reports; the showcase's figure groups."""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+from test_report_synthetic import write_walk
+from typer.testing import CliRunner
+
+from gaitsim.report import demo
+from gaitsim.report.demo import Replayed, showcase_groups
+from gaitsim_cli.app import app
+
+runner = CliRunner()
+
+
+def _replayed(name: str, target: float | None = None, **weakness: float) -> Replayed:
+    return Replayed(Path(f"{name}.h5"), Path(f"/tmp/{name}.h5"), target, weakness)
+
+
+def test_showcase_groups_follow_the_papers_figures():
+    free = _replayed("free_speed")
+    fast, slow = _replayed("speed_1.6", 1.6), _replayed("speed_1.1", 1.1)
+    sol60, sol80 = _replayed("sol60", SOL=0.6), _replayed("sol80", SOL=0.8)
+    gas = _replayed("gas50", GAS=0.5)
+    groups = {
+        stem: [r.solution.stem for r in g]
+        for stem, _, g in showcase_groups([sol60, fast, free, gas, slow, sol80])
+    }
+    assert groups == {
+        "free_speed": ["free_speed"],
+        "speed_sweep": ["free_speed", "speed_1.1", "speed_1.6"],
+        "gas_weakness": ["free_speed", "gas50"],
+        "sol_weakness": ["free_speed", "sol80", "sol60"],  # full strength first, then weaker and weaker
+    }
+
+
+def test_showcase_with_only_free_speed_writes_one_group():
+    assert [stem for stem, _, _ in showcase_groups([_replayed("free_speed")])] == ["free_speed"]
+
+
+def test_demo_without_a_shipped_solution_is_a_one_line_error(tmp_path, monkeypatch):
+    monkeypatch.setattr(demo, "solutions_dir", lambda: tmp_path / "solutions")
+    result = runner.invoke(app, ["demo", "-o", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert result.output.strip().splitlines()[-1] == (
+        f"gaitsim: error: {tmp_path / 'solutions'}: no shipped free-speed solution (free_speed*.h5) "
+        "in this installation"
+    )
+
+
+def test_demo_writes_results_html_and_pdf(tmp_path, monkeypatch):
+    """The demo's plumbing, with the replay standing in for a copy of a synthetic walk."""
+    solution = write_walk(tmp_path / "free_speed.h5")
+    monkeypatch.setenv("GAITSIM_RENDERER", "stick")
+    monkeypatch.setattr("gaitsim.replay.replay_file", lambda src, out, **_: Path(shutil.copy(src, out)))
+    paths = demo.run_demo(tmp_path / "out", echo=lambda _: None, solution=solution)
+    assert [p.name for p in paths] == ["free_speed.h5", "report.html", "report.pdf"]
+    assert "Free-speed walking" not in paths[1].read_text(encoding="utf-8")
+    assert "gaitsim demo: free-speed walking against normative data" in paths[1].read_text(encoding="utf-8")
+    assert paths[2].read_bytes().startswith(b"%PDF")
+
+
+@pytest.mark.slow
+def test_demo_from_the_shipped_solution_under_a_minute(tmp_path):
+    try:
+        demo.free_speed_solution()
+    except Exception as exc:  # noqa: BLE001 - the solution is shipped by the optimizer work
+        pytest.skip(f"no shipped free-speed solution yet ({exc})")
+    start = time.perf_counter()
+    result = runner.invoke(app, ["demo", "-o", str(tmp_path / "demo")])
+    elapsed = time.perf_counter() - start
+    assert result.exit_code == 0, result.output
+    for name in ("free_speed.h5", "report.html", "report.pdf"):
+        assert (tmp_path / "demo" / name).stat().st_size > 10_000
+    assert elapsed < 60
