@@ -9,8 +9,10 @@ paid, when a foot makes a new ground contact (load rising above the contact thre
 counted landing (either foot; at t = 0, the foremost foot): this is how "not unnecessarily small
 steps" is made precise — taps in place, shuffles and a forward foot tapped again earn nothing, while
 every step of a forward walk counts. With ``alternate_feet`` a counted landing must also be by the
-other foot than the last one (hopping or limping on one leg earns nothing). J_vel is dropped at
-free speed.
+other foot than the last one (hopping or limping on one leg earns nothing). With ``max_step_time``
+a footstep's r_steps is its duration capped at that many seconds: taken literally, sum r_steps is
+just the time of the last counted landing, so one late step after standing or stumbling earns the
+whole horizon; capped, only a steady sequence of steps earns it. J_vel is dropped at free speed.
 """
 
 from __future__ import annotations
@@ -120,7 +122,8 @@ class PaperReward:
 
     def _close_footstep(self, time: float) -> None:
         t = self.terms
-        t.steps += self._t_step
+        cap = self.cfg.max_step_time
+        t.steps += min(self._t_step, cap) if cap > 0.0 else self._t_step
         t.vel += abs(self._vel_int)
         t.pel += self._pel_int
         t.mul += self._mul_int

@@ -66,6 +66,8 @@ class RewardConfig:
     min_step_length: float = 0.0
     #: a new contact counts only if made by the other foot than the last counted one
     alternate_feet: bool = False
+    #: r_steps of one footstep is its duration capped at this (s); 0 = no cap (the paper literally)
+    max_step_time: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -170,6 +172,7 @@ def _validate(s: Scenario) -> None:
         (o.evaluations >= 1, "optimizer.evaluations must be >= 1"),
         (o.perturbation >= 0, "optimizer.perturbation must be >= 0"),
         (r.min_step_length >= 0, "reward.min_step_length must be >= 0 m"),
+        (r.max_step_time >= 0, "reward.max_step_time must be >= 0 s"),
     ]
     for ok, message in checks:
         if not ok:

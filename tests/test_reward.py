@@ -99,3 +99,15 @@ def test_alternate_feet_ignores_a_hop_on_the_same_leg():
     assert rw.terms.n_steps == 1
     _walk(rw, [(1, 0)] * 5 + [(1, 1)], foot_x=[(0.8, 1.2)] * 6)  # then left: counts
     assert rw.terms.n_steps == 2
+
+
+def test_max_step_time_caps_a_long_footstep():
+    cfg = RewardConfig(max_step_time=1.0)
+    rw = PaperReward(cfg, target_speed=0.0, dt=DT)
+    rw.reset(np.array([0.0, 1.0]), np.zeros(2))
+    _walk(rw, [(0, 1)] * 299 + [(1, 1)])  # stands 3 s, then one step
+    assert rw.terms.steps == pytest.approx(1.0)  # not 3.0
+    _walk(rw, [(1, 0)] * 59 + [(1, 1)])  # a 0.6 s step is paid in full
+    assert rw.terms.steps == pytest.approx(1.6)
+    # costs still cover the whole time
+    assert rw.terms.mul == pytest.approx(18 * 0.2**2 * 3.6)
