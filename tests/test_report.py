@@ -7,6 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from test_report_synthetic import write_walk
 from typer.testing import CliRunner
@@ -16,7 +17,9 @@ from gaitsim.report import write_built, write_report
 from gaitsim.report.content import build_report
 from gaitsim.report.figures import draw_curves
 from gaitsim.report.html import render_html
+from gaitsim.report.pdf import _Block, paginate, split_table
 from gaitsim.report.style import ANGLES, EXCITATIONS, GRFS, SIDE_COLORS
+from gaitsim.report.tables import Table
 from gaitsim.report.traces import Curve, Trace
 from gaitsim_cli.app import app
 
@@ -107,10 +110,7 @@ def test_speed_sweep_is_coloured_by_speed_and_labelled(tmp_path):
     assert legend[1:4] == ["1.50 m/s", "1.00 m/s", "1.25 m/s"]
     # viridis: the slowest walk is the darkest line, the fastest the lightest
     lines = {line.get_label(): line for line in fig.legends[0].get_lines()}
-    lum = {
-        k: np.mean(np.array(__import__("matplotlib.colors").colors.to_rgb(v.get_color())))
-        for k, v in lines.items()
-    }
+    lum = {label: np.mean(to_rgb(line.get_color())) for label, line in lines.items()}
     assert lum["1.00 m/s"] < lum["1.25 m/s"] < lum["1.50 m/s"]
 
 
@@ -183,3 +183,26 @@ def test_cli_report_bad_input_is_one_line_error(tmp_path, make, message):
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("gaitsim: error: ") and message in lines[0]
     assert not (tmp_path / "out.html").exists()
+
+
+def test_long_tables_split_into_page_sized_parts():
+    table = Table("Comparison", ("a", "b"), tuple((str(i), "x") for i in range(120)), note="R: Pearson")
+    parts = split_table(table, max_rows=51)
+    assert [len(p.rows) for p in parts] == [51, 51, 18]
+    assert [p.title for p in parts] == ["Comparison", "Comparison (continued)", "Comparison (continued)"]
+    assert [p.note for p in parts] == ["", "", "R: Pearson"]
+    assert sum((p.rows for p in parts), ()) == table.rows
+
+
+def test_pages_fill_top_down_and_headings_stay_with_their_block():
+    def block(height, heading=False):
+        return _Block(height, lambda *_: None, keep_with_next=heading)
+
+    header, table = block(3.0), block(4.0)
+    heading, figure = block(0.6, heading=True), block(6.0)
+    pages = paginate([header, table, heading, figure], usable=10.0)
+    # 3 + 4 + 0.6 fits, but the heading would be alone: it moves with the 6 in figure
+    assert pages == [[header, table], [heading, figure]]
+    small, huge, after = block(2.0), block(12.0), block(1.0)
+    # a block taller than a page gets a page of its own; what follows starts the next one
+    assert paginate([small, huge, after], usable=10.0) == [[small], [huge], [after]]

@@ -42,7 +42,7 @@ def model_section(inp: ReportInput):
     reason = ""
     anim = None
     if inp.simulation is None:
-        reason = "the first input is not a simulation"
+        reason = "no input is a simulation"
     else:
         cycle = _middle_cycle(inp)
         if cycle is None:

@@ -183,7 +183,8 @@ def build_report(
     if animate:
         from gaitsim.report.animation import model_section
 
-        sections.append(model_section(conditions[0].input))
+        simulated = [c.input for c in conditions if c.input.simulation is not None]
+        sections.append(model_section(simulated[0] if simulated else conditions[0].input))
     names = ", ".join(c.label for c in conditions)
     header = (
         ("Condition", names),

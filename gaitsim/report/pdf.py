@@ -19,6 +19,7 @@ from gaitsim.atomic import atomic_path
 from gaitsim.report.content import Report
 from gaitsim.report.figures import draw_table
 from gaitsim.report.render import FIGURE_WIDTH_IN
+from gaitsim.report.tables import Table
 
 A4_IN = (8.27, 11.69)
 MARGIN_IN = 0.4
@@ -27,6 +28,8 @@ TEXT_PT = 8.0
 LINE_IN = TEXT_PT * 1.35 / 72
 TABLE_ROW_IN = 0.18
 WRAP_CHARS = 125
+#: Rows of one table part: a page less the margins, a heading and a note.
+MAX_TABLE_ROWS = int((A4_IN[1] - 2 * MARGIN_IN - 1.6) / TABLE_ROW_IN)
 
 
 @dataclass(frozen=True)
@@ -102,7 +105,8 @@ def _blocks(report: Report) -> list[_Block]:
     blocks = [replace(_text_block(header, gap=0.15), keep_with_next=False)]
     for section in report.sections:
         blocks.append(_text_block([(section.title, 11.0, "bold"), (section.text, TEXT_PT, "normal")]))
-        blocks += [_table_block(t) for t in section.tables]
+        for table in section.tables:
+            blocks += [_table_block(part) for part in split_table(table)]
         if section.draw is not None and section.height_in > 0:
             blocks.append(_figure_block(section))
         if section.animation_gif:
@@ -110,6 +114,22 @@ def _blocks(report: Report) -> list[_Block]:
                 _text_block([("(The HTML report shows this cycle as an animation.)", TEXT_PT - 1, "normal")])
             )
     return blocks
+
+
+def split_table(table: Table, max_rows: int = MAX_TABLE_ROWS) -> list[Table]:
+    """A long table as page-sized parts; later parts say "(continued)", the note goes under the last."""
+    if len(table.rows) <= max_rows:
+        return [table]
+    starts = range(0, len(table.rows), max_rows)
+    return [
+        replace(
+            table,
+            title=table.title if i == 0 else f"{table.title} (continued)",
+            rows=table.rows[start : start + max_rows],
+            note=table.note if start + max_rows >= len(table.rows) else "",
+        )
+        for i, start in enumerate(starts)
+    ]
 
 
 def paginate(blocks: list[_Block], usable: float = A4_IN[1] - 2 * MARGIN_IN) -> list[list[_Block]]:
