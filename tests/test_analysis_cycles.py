@@ -164,3 +164,22 @@ def test_summary_sets_answer_curve_like_cycle_sets():
         cycles.curve("angle", "hip")
     with pytest.raises(ValueError):
         cycles.curve("moment", "knee")
+
+
+@pytest.mark.parametrize("name", ["PiG_Motion-FlatFoot-Full.c3d", "FunctionalWalk.c3d", "PlugInC3D.c3d"])
+def test_zeni_marker_events_against_the_events_stored_in_the_file(name):
+    """Zeni 2008 is the fallback for files without events; measured here against the stored events."""
+    from pathlib import Path
+
+    from gaitsim.analysis.events import kinematic_events
+    from gaitsim.io import read_trial
+
+    trial = read_trial(Path(__file__).parent / "data" / "c3d" / name)
+    for side in ("r", "l"):
+        zeni = kinematic_events(trial, side)
+        assert zeni.source == "markers (Zeni 2008)"
+        for key, found, tolerance in (("foot_strike", zeni.strikes, 0.08), ("foot_off", zeni.offs, 0.04)):
+            for t in trial.events[f"{key}_{side}"]:
+                if t < 0.1 or t > trial.time[-1] - 0.1:
+                    continue  # an extremum at the very edge of the recording cannot be found
+                assert np.min(np.abs(found - t)) < tolerance, (side, key, t)

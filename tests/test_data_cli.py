@@ -94,9 +94,14 @@ def test_bad_c3d_files_are_one_line_errors(path):
 
 
 def test_sources_without_cycles_or_curves_are_clear_errors():
+    # 1.2 s of IK: the right foot strikes once inside it (0.22 s on its clock; next at 1.45 s)
+    _one_line_error(
+        ["compare", str(DATA / "opensim" / "subject01_walk1_ik.mot"), "schwartz2008:Free"],
+        "no complete gait cycle (two strikes of one foot needed; R: 1 strike(s) from angles)",
+    )
     _one_line_error(
         ["compare", str(DATA / "opensim" / "subject01_walk_ID.sto"), "schwartz2008:Free"],
-        "no complete gait cycle",
+        "nothing to analyse",
     )
     _one_line_error(["compare", str(DATA / "c3d" / "Analysis.c3d"), "schwartz2008:Brisk"], "unknown Schwartz")
     _one_line_error(
@@ -122,3 +127,14 @@ def test_real_subprocess_reports_a_hanging_file_in_one_line():
         f"gaitsim: error: {bad}: malformed parameter section: unreadable name at byte 5771"
     ]
     assert done.stdout == ""
+
+
+def test_results_file_inspect_and_compare(tmp_path):
+    sim = walk.write(tmp_path / "walk.h5")
+    out = _ok(["inspect", str(sim)]).stdout
+    assert ": simulation" in out.splitlines()[0]
+    assert "side R: 5 cycle(s), events from file" in out
+    assert "cadence 120 steps/min" in out and "stance_pct 60 % cycle" in out
+    data = json.loads(_ok(["compare", str(sim), "schwartz2008:auto", "--json"]).stdout)
+    assert data["b"] == "Schwartz 2008 Free"  # 1.25 m/s with the 0.90 m default leg
+    assert set(data["sides"]["r"]) == {"pelvis_tilt", "hip", "knee", "ankle", "grf_vertical"}

@@ -108,7 +108,7 @@ def test_trial_without_events_or_plates_or_markers_is_a_clear_error(tmp_path):
     c.write(str(path))
     trial = read_trial(path)
     assert trial.angles == {} and trial.events == {} and trial.grf == {}
-    with pytest.raises(InputFileError, match="no complete gait cycle"):
+    with pytest.raises(InputFileError, match="nothing to analyse"):
         load_cycles(path)
 
 

@@ -69,7 +69,14 @@ def test_unrecognized_columns_are_a_warning_not_a_crash():
 
 @pytest.mark.parametrize(
     ("name", "expected"),
-    [("soleus_r", ("SOL", "r")), ("tib_ant_l", ("TA", "l")), ("GAS_r", ("GAS", "r")), ("lumbar", None)],
+    [
+        ("soleus_r", ("SOL", "r")),
+        ("tib_ant_l", ("TA", "l")),
+        ("GAS_r", ("GAS", "r")),
+        ("/forceset/vasti_l/activation", ("VAS", "l")),
+        ("lumbar", None),
+        ("knee_angle_r", None),
+    ],
 )
 def test_muscle_columns_map_to_paper_abbreviations(name, expected):
     assert muscle_key(name) == expected

@@ -79,25 +79,30 @@ def kinematic_events(trial: GaitTrial, side: str) -> SideEvents | None:
     pelvis = trial.meta.get("pelvis_x")
     heel = (trial.meta.get("foot_x") or {}).get(side)
     toe = (trial.meta.get("toe_x") or {}).get(side)
+    found = None
     if pelvis is not None and heel is not None and toe is not None:
         strikes = _extrema(trial.time, heel - pelvis, maxima=True)
         offs = _extrema(trial.time, toe - pelvis, maxima=False)
+        found = SideEvents(strikes, offs, "markers (Zeni 2008)")
         if len(strikes) >= 2:
-            return SideEvents(strikes, offs, "markers (Zeni 2008)")
+            return found
     hip, knee = trial.angles.get(f"hip_{side}"), trial.angles.get(f"knee_{side}")
     if hip is None or knee is None:
-        return None
+        return found
     tilt = trial.angles.get("pelvis_tilt", np.zeros_like(hip))
     thigh = np.radians(hip - tilt)
     shank = thigh - np.radians(knee)
     reach = np.sin(thigh) + np.sin(shank)
-    strikes = _extrema(trial.time, reach, maxima=True)
-    offs = _extrema(trial.time, reach, maxima=False)
-    return SideEvents(strikes, offs, "angles") if len(strikes) >= 2 else None
+    from_angles = SideEvents(
+        _extrema(trial.time, reach, maxima=True), _extrema(trial.time, reach, maxima=False), "angles"
+    )
+    if found is None or len(from_angles.strikes) > len(found.strikes):
+        return from_angles
+    return found
 
 
 def grf_events(trial: GaitTrial, side: str, threshold: float) -> SideEvents | None:
-    """Events from the vertical GRF of one foot; None without GRF or without two strikes."""
+    """Events from the vertical GRF of one foot; None without GRF for that foot."""
     force = trial.grf.get("right" if side == "r" else "left")
     if force is None or trial.grf_time is None:
         return None
@@ -106,20 +111,21 @@ def grf_events(trial: GaitTrial, side: str, threshold: float) -> SideEvents | No
 
 
 def side_events(trial: GaitTrial, side: str, grf_threshold: float) -> SideEvents:
-    """The best events available for one side: stored, else GRF, else kinematics (≥ 2 strikes)."""
+    """The first source with two foot strikes: stored, GRF, kinematics; else the one with the most."""
+    candidates = []
     stored = trial.events.get(f"foot_strike_{side}")
-    if stored is not None and len(stored) >= 2:
+    if stored is not None:
         offs = trial.events.get(f"foot_off_{side}", np.empty(0))
-        return SideEvents(np.sort(np.asarray(stored, float)), np.sort(np.asarray(offs, float)), "file")
-    from_grf = grf_events(trial, side, grf_threshold)
-    if from_grf is not None and len(from_grf.strikes) >= 2:
-        return from_grf
-    from_kinematics = kinematic_events(trial, side)
-    if from_kinematics is not None:
-        return from_kinematics
-    if stored is not None and len(stored):
-        offs = trial.events.get(f"foot_off_{side}", np.empty(0))
-        return SideEvents(np.sort(np.asarray(stored, float)), np.sort(np.asarray(offs, float)), "file")
-    if from_grf is not None:
-        return from_grf
-    return SideEvents(np.empty(0), np.empty(0), "none")
+        candidates.append(
+            SideEvents(np.sort(np.asarray(stored, float)), np.sort(np.asarray(offs, float)), "file")
+        )
+    candidates.append(grf_events(trial, side, grf_threshold))
+    if not any(c is not None and len(c.strikes) >= 2 for c in candidates):
+        candidates.append(kinematic_events(trial, side))
+    candidates = [c for c in candidates if c is not None]
+    for candidate in candidates:
+        if len(candidate.strikes) >= 2:
+            return candidate
+    if not candidates:
+        return SideEvents(np.empty(0), np.empty(0), "none")
+    return max(candidates, key=lambda c: len(c.strikes))

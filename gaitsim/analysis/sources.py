@@ -50,15 +50,16 @@ def load_cycles(
         from gaitsim.io import read_trial
 
         trial = read_trial(source)
+        if not trial.angles and not trial.grf:
+            raise InputFileError("nothing to analyse: no sagittal joint angles or GRF recognized", source)
         cycles = gait_cycles(trial, grf_threshold=grf_threshold)
         if not any(s in cycles.sides for s in keep):
-            sources = ", ".join(f"{s}: {cycles.meta['event_source'][s]}" for s in keep)
-            wanted = {"r": "right", "l": "left"}
-            raise InputFileError(
-                f"no complete gait cycle on the {' or '.join(wanted[s] for s in keep)} side "
-                f"(two foot strikes of one foot needed; event sources tried -> {sources})",
-                source,
+            found = "; ".join(
+                f"{s.upper()}: {len(cycles.meta['events'][s]['strikes'])} strike(s) from "
+                f"{cycles.meta['event_source'][s]}"
+                for s in keep
             )
+            raise InputFileError(f"no complete gait cycle (two strikes of one foot needed; {found})", source)
     cycles.sides = {s: c for s, c in cycles.sides.items() if s in keep}
     return cycles
 

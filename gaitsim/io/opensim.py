@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import re
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -31,18 +32,6 @@ COORDINATES: dict[str, tuple[str, float]] = {
     "ankle_angle_l": ("ankle_l", 1.0),
 }
 TRANSLATIONS = ("pelvis_tx", "pelvis_ty", "pelvis_tz")
-#: Model muscle base name -> the paper's abbreviation.
-MUSCLES: dict[str, str] = {
-    "iliopsoas": "ILPSO",
-    "glut_max": "GMAX",
-    "hamstrings": "HAM",
-    "rect_fem": "RF",
-    "vasti": "VAS",
-    "bifemsh": "BFSH",
-    "gastroc": "GAS",
-    "soleus": "SOL",
-    "tib_ant": "TA",
-}
 MAX_HEADER_LINES = 200
 
 
@@ -132,14 +121,26 @@ def _grf_columns(labels: list[str]) -> dict[str, tuple[str, str]]:
     return found
 
 
+@lru_cache(maxsize=1)
+def _abbreviations() -> dict[str, str]:
+    """Model muscle base name -> the paper's abbreviation (imported late: gaitsim.model loads MuJoCo)."""
+    from gaitsim.model.names import LEG_MUSCLES
+
+    return dict(LEG_MUSCLES)
+
+
 def muscle_key(name: str) -> tuple[str, str] | None:
-    """``"soleus_r"`` (or ``"SOL_r"``) -> ``("SOL", "r")``; None for an unknown column."""
-    m = re.fullmatch(r"(.+?)_([rl])(?:/activation|/excitation)?", name.strip().split("/")[-1])
-    if not m:
-        return None
-    base = m.group(1)
-    abbreviation = MUSCLES.get(base.lower(), base.upper() if base.upper() in MUSCLES.values() else None)
-    return None if abbreviation is None else (abbreviation, m.group(2))
+    """``"soleus_r"``, ``"SOL_r"`` or ``"/forceset/soleus_r/activation"`` -> ``("SOL", "r")``; else None."""
+    table = _abbreviations()
+    for part in reversed([p for p in name.strip().split("/") if p]):
+        m = re.fullmatch(r"(.+)_([rl])", part)
+        if not m:
+            continue
+        base = m.group(1)
+        abbreviation = table.get(base.lower(), base.upper() if base.upper() in table.values() else None)
+        if abbreviation is not None:
+            return abbreviation, m.group(2)
+    return None
 
 
 def read_opensim(path: str | Path) -> GaitTrial:
