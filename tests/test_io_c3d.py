@@ -7,6 +7,8 @@ from pathlib import Path
 import ezc3d
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gaitsim.analysis import gait_cycles
 from gaitsim.io import read_trial
@@ -179,3 +181,38 @@ def test_already_normalized_cycle_is_returned_sample_for_sample():
     assert right.n_cycles == 1
     assert np.allclose(right.angles["knee"][0], trial.angles["knee_r"])
     assert right.toe_off_pct[0] == pytest.approx(58.37, abs=0.01)  # Foot Off stored at 0.5837 s
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    events=st.lists(
+        st.tuples(
+            st.sampled_from(["Foot Strike", "Foot Off"]),
+            st.sampled_from(["Left", "Right"]),
+            st.floats(0.0, 119.0),
+        ),
+        min_size=1,
+        max_size=12,
+    ),
+    first_frame=st.integers(0, 2000),
+)
+def test_event_times_flat_or_2xn_give_the_same_trial_clock(events, first_frame):
+    rate = 100.0
+    absolute = np.array([t for _, _, t in events]) + first_frame / rate
+    minutes, seconds = np.floor(absolute / 60.0), np.mod(absolute, 60.0)
+    two_by_n = np.vstack([minutes, seconds])
+    labels = {"LABELS": {"value": [e[0] for e in events]}, "CONTEXTS": {"value": [e[1] for e in events]}}
+    results = []
+    for times in (two_by_n, two_by_n.T.ravel()):  # the flat form ezc3d sometimes returns
+        params = {"EVENT": {**labels, "TIMES": {"value": times}}}
+        results.append(read_events(params, first_frame=first_frame, rate=rate, duration=120.0)[0])
+    assert results[0].keys() == results[1].keys()
+    for key, times in results[0].items():
+        assert np.allclose(times, results[1][key])
+        kind, side = key.rsplit("_", 1)
+        expected = sorted(
+            t
+            for label, context, t in events
+            if label.lower().replace(" ", "_") == kind and context[0].lower() == side
+        )
+        assert np.allclose(times, expected, atol=1e-9)
