@@ -94,8 +94,9 @@ def test_model_section_shows_the_middle_right_cycle(tmp_path, monkeypatch):
     monkeypatch.setenv("GAITSIM_RENDERER", "stick")
     inp = load_input(write_walk(tmp_path / "walk.h5", strides=4))
     # right strikes at 0.2, 1.3, 2.4, 3.5, 4.6 s: four cycles, the middle one (index 2) is 2.4-3.5 s
-    assert animation._middle_cycle(inp) == pytest.approx((2.4, 3.5))
+    side, start, end = animation._middle_cycle(inp)
+    assert side == "r" and (start, end) == pytest.approx((2.4, 3.5))
     section = animation.model_section(inp)
-    assert "stick figure" in section.animation_caption
+    assert "right gait cycle" in section.animation_caption and "stick figure" in section.animation_caption
     gif = Image.open(io.BytesIO(section.animation_gif))
     assert gif.n_frames == round(1.1 * animation.GIF_FPS)

@@ -1,9 +1,9 @@
 """The model walking one gait cycle: a filmstrip and a GIF, from the simulation's own states.
 
 Poses are the results file's OpenSim coordinates (m, rad, OpenSim signs, as the model takes them) at
-evenly spaced instants of one right gait cycle. MuJoCo's offscreen renderer draws them where a GL
-backend works (:mod:`gaitsim.report.render_frames`); otherwise a matplotlib stick figure is drawn from
-the bodies' positions. ``GAITSIM_RENDERER=stick`` forces the stick figure.
+evenly spaced instants of one gait cycle (of the right side when it has one). MuJoCo's offscreen
+renderer draws them where a GL backend works (:mod:`gaitsim.report.render_frames`); otherwise a
+matplotlib stick figure is drawn from the bodies' positions (``GAITSIM_RENDERER=stick`` forces it).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 
 from gaitsim.report import figures
 from gaitsim.report.inputs import ReportInput
-from gaitsim.report.style import SIDE_COLORS
+from gaitsim.report.style import SIDE_COLORS, SIDE_NAMES
 
 FILM_FRAMES = 8
 GIF_FPS = 20
@@ -41,15 +41,14 @@ def model_section(inp: ReportInput):
 
     reason = ""
     anim = None
+    cycle = _middle_cycle(inp)
     if inp.simulation is None:
         reason = "no input is a simulation"
+    elif cycle is None:
+        reason = "no complete gait cycle"
     else:
-        cycle = _middle_cycle(inp)
-        if cycle is None:
-            reason = "no complete right gait cycle"
-        else:
-            anim = animate_results(inp.source, *cycle)
-    if anim is None:
+        anim = animate_results(inp.source, cycle[1], cycle[2])
+    if anim is None or cycle is None:
         return Section(
             "model",
             "The model over one gait cycle",
@@ -57,12 +56,13 @@ def model_section(inp: ReportInput):
             draw=partial(figures.draw_filmstrip, frames=[], percents=[], caption=""),
             height_in=1.2,
         )
-    caption = f"{inp.name}, right gait cycle from foot strike; drawn by {anim.renderer}"
+    side = SIDE_NAMES[cycle[0]]
+    caption = f"{inp.name}, {side} gait cycle from {side} foot strike; drawn by {anim.renderer}"
     return Section(
         "model",
         "The model over one gait cycle",
-        "Snapshots of the simulated model at equal steps of one right gait cycle (viewed from its right, "
-        "walking to the right), and the same cycle as an animation.",
+        f"Snapshots of the simulated model at equal steps of one {side} gait cycle (viewed from its right, "
+        "walking to the right; right leg red, left blue), and the same cycle as an animation.",
         draw=partial(
             figures.draw_filmstrip, frames=list(anim.film), percents=list(anim.film_pct), caption=caption
         ),
@@ -72,13 +72,14 @@ def model_section(inp: ReportInput):
     )
 
 
-def _middle_cycle(inp: ReportInput) -> tuple[float, float] | None:
-    """Start and end (s) of the middle complete right cycle: past the start-up, before any fall."""
-    strikes = np.asarray(inp.cycles.side("r").strikes, dtype=float)
-    if strikes.ndim != 2 or len(strikes) == 0:
-        return None
-    start, end = strikes[len(strikes) // 2]
-    return float(start), float(end)
+def _middle_cycle(inp: ReportInput) -> tuple[str, float, float] | None:
+    """Side, start and end (s) of the middle complete cycle (right side first): past the start-up."""
+    for side in ("r", "l"):
+        strikes = np.asarray(inp.cycles.side(side).strikes, dtype=float)
+        if strikes.ndim == 2 and len(strikes):
+            start, end = strikes[len(strikes) // 2]
+            return side, float(start), float(end)
+    return None
 
 
 def animate_results(path: str, start: float, end: float) -> ModelAnimation:
@@ -150,18 +151,36 @@ class Bone:
     radius: float = 0.025
 
 
-#: Top of the trunk in the pelvis frame (m); drawing only: the model's trunk is fused into the pelvis.
-TRUNK_TOP = (-0.10, 0.62, 0.0)
 HEAD_RADIUS = 0.1
+
+
+def trunk_line() -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """Lumbar joint and head centre in the pelvis frame (m), from the .osim tables.
+
+    The MuJoCo model fuses torso and head into the pelvis body; the .osim places the torso at the
+    ``back`` joint, locked at its default lumbar angle, and welds the head on the torso.
+    """
+    from gaitsim.model.tables import osim_body
+
+    back = osim_body("torso")["joint"]
+    base = np.asarray(back["location_in_parent"], dtype=float)
+    angle = float(back["coordinates"][0]["default"])  # rad, about z (OpenSim: + = extension)
+    hx, hy, _ = osim_body("head")["joint"]["location_in_parent"]
+    c, s = np.cos(angle), np.sin(angle)
+    head = base + np.array([c * hx - s * hy, s * hx + c * hy, 0.0])
+    return tuple(float(v) for v in base), tuple(float(v) for v in head)
+
+
 #: Heights (m) shown by the stick figure.
 VIEW_BOTTOM, VIEW_TOP = -0.1, 1.75
 
 
 def bones(model) -> list[Bone]:
-    """Segments to draw: body origin to each child's origin, the trunk, and each foot's heel–toe line."""
+    """Segments to draw: body origin to each child's origin, lumbar joint and trunk, each foot's triangle."""
     import mujoco
 
-    out = [Bone(1, (0.0, 0.0, 0.0), TRUNK_TOP, _NEUTRAL, 0.06)]
+    lumbar, head = trunk_line()
+    out = [Bone(1, (0.0, 0.0, 0.0), lumbar, _NEUTRAL), Bone(1, lumbar, head, _NEUTRAL, 0.06)]
     for child in range(2, model.nbody):
         parent = int(model.body_parentid[child])
         out.append(
@@ -201,7 +220,7 @@ def visual_model(gait_model) -> object:
         geom.contype = geom.conaffinity = 0
     head = spec.body(model.body(1).name).add_geom()
     head.type = mujoco.mjtGeom.mjGEOM_SPHERE
-    head.pos = [TRUNK_TOP[0], TRUNK_TOP[1] + HEAD_RADIUS, TRUNK_TOP[2]]
+    head.pos = list(trunk_line()[1])
     head.size = [HEAD_RADIUS, 0.0, 0.0]
     head.rgba = to_rgba(_NEUTRAL)
     head.contype = head.conaffinity = 0
