@@ -21,6 +21,7 @@ from gaitsim.report.pdf import _Block, paginate, split_table
 from gaitsim.report.style import ANGLES, EXCITATIONS, GRFS, SIDE_COLORS
 from gaitsim.report.tables import Table
 from gaitsim.report.traces import Curve, Trace
+from gaitsim.results import Results, write_results
 from gaitsim_cli.app import app
 
 runner = CliRunner()
@@ -168,12 +169,22 @@ def test_unknown_output_type_and_normative_set_are_config_errors(walk, tmp_path)
         build_report([walk], normative="perry1992", animate=False)
 
 
+def _solution_only(path):
+    """A shipped-solution-like file: parameters and scenario, no time series."""
+    return write_results(
+        path,
+        Results(scenario_toml="", seed=1, params=np.ones(37), init_state=np.zeros(12), target_speed=None),
+    )
+
+
 @pytest.mark.parametrize(
     ("make", "message"),
     [
         (lambda p: p / "missing.h5", "missing.h5: no such file"),
         (lambda p: (p / "junk.h5").write_bytes(b"not hdf5") and p / "junk.h5", "junk.h5: not an HDF5 file"),
         (lambda p: (p / "notes.txt").write_text("x") and p / "notes.txt", "notes.txt: unsupported file type"),
+        (lambda p: _solution_only(p / "sol.h5"), "sol.h5: solution file without time series"),
+        (lambda p: write_walk(p / "short.h5", strides=0), "short.h5: no complete gait cycle"),
     ],
 )
 def test_cli_report_bad_input_is_one_line_error(tmp_path, make, message):
