@@ -217,3 +217,12 @@ def test_pages_fill_top_down_and_headings_stay_with_their_block():
     small, huge, after = block(2.0), block(12.0), block(1.0)
     # a block taller than a page gets a page of its own; what follows starts the next one
     assert paginate([small, huge, after], usable=10.0) == [[small], [huge], [after]]
+
+
+@pytest.mark.parametrize(("speed", "expected"), [(1.6, "Schwartz 2008 Fast"), (-0.4, "Schwartz 2008 Free")])
+def test_normative_class_matches_forward_speed_else_free(tmp_path, speed, expected):
+    # 1.6 m/s with the adult leg length 0.90 m is v/sqrt(gL) = 0.54: Fast (0.56); a walk drifting
+    # backwards has no speed class and is shown against Free
+    walk = write_walk(tmp_path / "walk.h5", speed=speed)
+    report = build_report([walk], animate=False, date="2000-01-01")
+    assert dict(report.header)["Normative reference"] == expected

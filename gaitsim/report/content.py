@@ -267,7 +267,8 @@ def _unique(labels: list[str]) -> list[str]:
 
 
 def _normative(option: str, speed: float | None) -> GaitCycles | None:
-    """The reference set: ``schwartz2008`` matched to ``speed``, a fixed ``set:class``, or none."""
+    """The reference set: ``schwartz2008`` matched to ``speed`` (Free when unknown or not forward), a
+    fixed ``set:class``, or none."""
     if option == "none":
         return None
     name, _, cls = option.partition(":")
@@ -275,7 +276,8 @@ def _normative(option: str, speed: float | None) -> GaitCycles | None:
         raise ConfigError(f"unknown normative set {option!r}; use one of {', '.join(NORMATIVE_SETS)} or none")
     if cls:
         return load_cycles(option)
-    return load_cycles(f"{name}:auto", speed=speed)
+    walking = speed is not None and np.isfinite(speed) and speed > 0  # a fall or a backward drift: no match
+    return load_cycles(f"{name}:auto", speed=speed if walking else None)
 
 
 def _subject_traces(subject: ReportInput, overlay: bool) -> tuple[Trace, ...]:
