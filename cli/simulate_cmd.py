@@ -262,7 +262,70 @@ def replay_cmd(
         _print_outcome(Console(stderr=True), res.reward.get("total", float("nan")), res, output)
 
 
+def sweep_cmd(
+    solution: Annotated[
+        Path, typer.Argument(help="Solution to seed the sweep from (e.g. the free-speed one).")
+    ],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Directory for speed_<v>.h5 files.")] = Path(
+        "sweep"
+    ),
+    speeds: Annotated[
+        str, typer.Option(help="Target speeds in m/s, comma separated.")
+    ] = "1.1,1.27,1.45,1.62,1.8",
+    seed_speed: Annotated[
+        float | None, typer.Option(help="Speed the seed solution walks at (default: measured by replay).")
+    ] = None,
+    scenario_file: Annotated[
+        Path | None, typer.Option("--scenario", help="Scenario TOML (default: the seed solution's).")
+    ] = None,
+    generations: Annotated[int | None, typer.Option(help="CMA-ES generations per speed.")] = None,
+    duration: Annotated[float | None, typer.Option(help="Simulated horizon per evaluation (s).")] = None,
+    workers: Annotated[int | None, typer.Option(help="Local worker processes (default: all cores).")] = None,
+    scheduler: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
+    quiet: QuietOption = False,
+    json_out: JsonOption = False,
+) -> None:
+    """Speed sweep as in the paper: optimize each target speed seeded from its neighbour's solution."""
+    from gaitsim.results import read_results
+    from gaitsim.scenario import scenario_from_toml
+    from gaitsim.sweep import plan_sweep, run_sweep
+    from gaitsim.walk_check import assess_walk
+
+    try:
+        values = [float(v) for v in speeds.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigError(f"--speeds must be comma-separated numbers in m/s, got {speeds!r}") from None
+    src = read_results(solution)
+    base = load_scenario(scenario_file) if scenario_file else scenario_from_toml(src.scenario_toml)
+    over: dict = {}
+    if generations is not None:
+        over["optimizer"] = {"generations": generations}
+    if duration is not None:
+        over["task"] = {"duration": duration}
+    if over:
+        base = base.replace(**over)
+    if seed_speed is None:
+        seed_speed = assess_walk(replay(solution)).speed
+    output.mkdir(parents=True, exist_ok=True)
+    steps = plan_sweep(values, seed_speed, solution, output)
+    console = Console(stderr=True)
+    rows = []
+
+    def report(step, res) -> None:
+        a = assess_walk(res)
+        rows.append(
+            {"target_speed": step.speed, "speed": a.speed, "verdict": a.verdict, "file": str(step.output)}
+        )
+        if not (quiet or json_out):
+            console.print(f"{step.speed:.2f} m/s -> walked {a.speed:.2f} m/s: {a.verdict} ({step.output})")
+
+    run_sweep(base, steps, workers=workers, scheduler=scheduler, on_step=report)
+    if json_out:
+        typer.echo(json.dumps(rows, indent=2))
+
+
 def register(app: typer.Typer) -> None:
-    """Add ``simulate`` and ``replay`` to the top-level app."""
+    """Add ``simulate``, ``replay`` and ``sweep`` to the top-level app."""
     app.command("simulate")(simulate)
     app.command("replay")(replay_cmd)
+    app.command("sweep")(sweep_cmd)
