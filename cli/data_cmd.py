@@ -52,6 +52,9 @@ def compare(
         grf_threshold=grf_threshold,
     )
     cycles_a, cycles_b = (other, loaded) if first is b else (loaded, other)
+    for cycles in (cycles_a, cycles_b):
+        for note in cycles.meta.get("notes", []):
+            typer.echo(f"gaitsim: warning: {cycles.source}: {note}", err=True)
     result = compare_cycles(cycles_a, cycles_b, side=which)
     table = result.to_frame()
     if output is not None:

@@ -138,3 +138,13 @@ def test_results_file_inspect_and_compare(tmp_path):
     data = json.loads(_ok(["compare", str(sim), "schwartz2008:auto", "--json"]).stdout)
     assert data["b"] == "Schwartz 2008 Free"  # 1.25 m/s with the 0.90 m default leg
     assert set(data["sides"]["r"]) == {"pelvis_tilt", "hip", "knee", "ankle", "grf_vertical"}
+
+
+def test_truncated_file_is_compared_with_a_warning(tmp_path):
+    data = (DATA / "c3d" / "PiG_Motion-FlatFoot-Full.c3d").read_bytes()
+    cut = tmp_path / "cut.c3d"
+    cut.write_bytes(data[: int(len(data) * 0.8)])
+    result = runner.invoke(app, ["compare", str(cut), "schwartz2008:Free"])
+    assert result.exit_code == 0, result.output
+    assert f"gaitsim: warning: {cut}: file truncated: " in result.stderr
+    assert "knee" in result.stdout

@@ -61,13 +61,16 @@ def _read_or_error(path: Path) -> GaitTrial | None:
     return trial
 
 
-@pytest.mark.parametrize("keep", [0.002, 0.01, 0.3, 0.5, 0.9, 0.999])
+@pytest.mark.parametrize("keep", [0.002, 0.01, 0.05, 0.3, 0.5, 0.9, 0.999])
 def test_truncated_c3d_gives_an_error_or_a_correct_partial_trial(tmp_path, keep):
     data = (DATA / "c3d" / "PiG_Motion-FlatFoot-Full.c3d").read_bytes()
     cut = tmp_path / "cut.c3d"
     cut.write_bytes(data[: int(len(data) * keep)])
     trial = _read_or_error(cut)
-    if trial is not None:  # whatever frames came back must be the original's
+    if trial is not None:  # a warning, and whatever frames came back must be the original's
+        assert any(
+            w.startswith(f"file truncated: {trial.time.size} of 315 frames") for w in trial.meta["warnings"]
+        )
         full = read_trial(DATA / "c3d" / "PiG_Motion-FlatFoot-Full.c3d")
         n = min(trial.time.size, full.time.size)
         good = np.isfinite(trial.angles.get("knee_r", np.full(n, np.nan))[:n])

@@ -17,7 +17,7 @@ import numpy as np
 
 from gaitsim.errors import InputFileError
 from gaitsim.gaitdata import GaitTrial
-from gaitsim.io.c3d_check import load_c3d_guarded
+from gaitsim.io.c3d_check import header_frame_count, load_c3d_guarded
 from gaitsim.io.markers import foot_point, marker_angles, pelvis_centre, recognized_marker_set, sagittal_frame
 from gaitsim.io.plates import feet_grf
 
@@ -136,6 +136,9 @@ def read_c3d(path: str | Path) -> GaitTrial:
     if n_frames < 2:
         raise InputFileError(f"only {n_frames} frame(s) of data", path)
     first_frame = int(c["header"]["points"]["first_frame"])
+    expected = header_frame_count(path)
+    if expected and 0 < n_frames < expected:
+        warnings.append(f"file truncated: {n_frames} of {expected} frames present; the rest is ignored")
     time = np.arange(n_frames) / rate
     angles, angle_source = _angles(outputs, markers)
     events, event_warnings = read_events(params, first_frame, rate, float(time[-1]))

@@ -55,6 +55,22 @@ def check_c3d_structure(path: Path) -> None:
         raise InputFileError(f"truncated C3D: data section (block {data_block}) starts past the end", path)
 
 
+def header_frame_count(path: Path) -> int | None:
+    """Frames the header announces (words 4–5: first and last frame), before ezc3d adjusts them.
+
+    ezc3d shortens ``last_frame`` to what it could read, so truncation is only visible here.
+    """
+    with open(path, "rb") as f:
+        head = f.read(BLOCK)
+        if len(head) < 12:
+            return None
+        f.seek((head[0] - 1) * BLOCK + 3)
+        processor = f.read(1)
+    order = PROCESSORS.get(processor[0] if processor else 84, "<")
+    first, last = struct.unpack_from(order + "HH", head, 6)
+    return last - first + 1 if last >= first else None
+
+
 def _walk_parameters(data: bytes, pos: int, end: int, order: str, path: Path) -> None:
     """Follow the group/parameter chain; every step must move forward and stay inside the section."""
     seen = 0
