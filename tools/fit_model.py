@@ -139,6 +139,8 @@ def main() -> None:
         "muscle_paths": paths,
         "muscle_shapes": fit_muscle_shapes(),
         "joint_limits": fit_joint_limits(),
+        "path_fit": previous.get("path_fit", {}),
+        "joint_armature_kgm2": previous.get("joint_armature_kgm2", 0.002),
         "contact": previous.get("contact")
         or {"friction": 0.8, "solref": [0.02, 1.0], "solimp": [0.9, 0.95, 0.001, 0.5, 2]},
     }

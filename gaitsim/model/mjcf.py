@@ -58,9 +58,15 @@ def inertial_element(inertial: Inertial) -> str:
     )
 
 
-def hinge_element(name: str, pos: Sequence[float] = (0.0, 0.0, 0.0)) -> str:
-    """A hinge about +z; no MuJoCo limit (joint limits are the limit springs of ``limit_tendon_element``)."""
-    return _element("joint", {"name": name, "type": "hinge", "axis": "0 0 1", "pos": pos})
+def hinge_element(name: str, pos: Sequence[float] = (0.0, 0.0, 0.0), armature: float = 0.0) -> str:
+    """A hinge about +z; no MuJoCo limit (joint limits are the limit springs of ``limit_tendon_element``).
+
+    ``armature`` (kg·m²) is added rotor-like inertia: a little on the leg joints keeps the explicit limit
+    springs stable at a 5 ms step (docs/model.md).
+    """
+    return _element(
+        "joint", {"name": name, "type": "hinge", "axis": "0 0 1", "pos": pos, "armature": armature}
+    )
 
 
 def slide_element(name: str, axis: str) -> str:
@@ -74,13 +80,13 @@ def site_element(name: str, pos: Sequence[float]) -> str:
 
 
 def contact_sphere_element(name: str, pos: Sequence[float], radius: float) -> str:
-    """A foot contact sphere: collides with the floor only (contype 1, conaffinity 0)."""
+    """A foot contact sphere; it touches the floor only through its explicit ``contact_pair_element``."""
     return _element(
-        "geom", {"name": name, "type": "sphere", "pos": pos, "size": radius, "contype": 1, "conaffinity": 0}
+        "geom", {"name": name, "type": "sphere", "pos": pos, "size": radius, "contype": 0, "conaffinity": 0}
     )
 
 
-def floor_element(contact: Mapping[str, object]) -> str:
+def floor_element() -> str:
     """Ground plane y = 0 with its normal along +y (plane z-axis rotated onto +y)."""
     return _element(
         "geom",
@@ -90,8 +96,21 @@ def floor_element(contact: Mapping[str, object]) -> str:
             "size": "50 50 0.1",
             "quat": "0.7071067811865476 -0.7071067811865476 0 0",
             "contype": 0,
-            "conaffinity": 1,
-            "friction": f"{contact['friction']} 0.005 0.0001",
+            "conaffinity": 0,
+        },
+    )
+
+
+def contact_pair_element(sphere: str, contact: Mapping[str, object]) -> str:
+    """Sphere–floor contact; explicit pairs skip broad-phase collision and per-geom parameter mixing."""
+    mu = contact["friction"]
+    return _element(
+        "pair",
+        {
+            "geom1": sphere,
+            "geom2": "floor",
+            "condim": 3,
+            "friction": (mu, mu, 0.005, 0.0001, 0.0001),
             "solref": contact["solref"],
             "solimp": contact["solimp"],
         },
@@ -218,6 +237,7 @@ def _path_parts(paths: Mapping[str, Sequence[Mapping]]) -> _PathParts:
 
 def _leg_bodies(side: str, place: Mapping[str, Placement], fitted: Mapping, parts: _PathParts) -> str:
     knee = fitted["knee"]
+    armature = fitted["joint_armature_kgm2"]
     pivot = np.array([*knee["pivot_in_femur"], 0.0])
     offset = np.array([*knee["tibia_origin_from_pivot"], 0.0])
     spheres = [
@@ -230,7 +250,7 @@ def _leg_bodies(side: str, place: Mapping[str, Placement], fitted: Mapping, part
         f"foot_{side}",
         osim_body(f"talus_{side}")["joint"]["location_in_parent"],
         [
-            hinge_element(f"ankle_angle_{side}"),
+            hinge_element(f"ankle_angle_{side}", armature=armature),
             inertial_element(fused_inertial(f"foot_{side}", place)),
             *own[f"foot_{side}"],
             *spheres,
@@ -240,7 +260,7 @@ def _leg_bodies(side: str, place: Mapping[str, Placement], fitted: Mapping, part
         f"tibia_{side}",
         pivot + offset,
         [
-            hinge_element(f"knee_angle_{side}", -offset),
+            hinge_element(f"knee_angle_{side}", -offset, armature),
             inertial_element(fused_inertial(f"tibia_{side}", place)),
             *own[f"tibia_{side}"],
             foot,
@@ -250,7 +270,7 @@ def _leg_bodies(side: str, place: Mapping[str, Placement], fitted: Mapping, part
         f"femur_{side}",
         osim_body(f"femur_{side}")["joint"]["location_in_parent"],
         [
-            hinge_element(f"hip_flexion_{side}"),
+            hinge_element(f"hip_flexion_{side}", armature=armature),
             inertial_element(fused_inertial(f"femur_{side}", place)),
             *own[f"femur_{side}"],
             tibia,
@@ -297,7 +317,14 @@ def build_mjcf(actuators: Sequence[ActuatorSpec], *, timestep: float, fitted: Ma
     sections = [
         _element("compiler", {"angle": "radian", "autolimits": "true"}),
         option,
-        _section("worldbody", [floor_element(fitted["contact"]), pelvis]),
+        _section("worldbody", [floor_element(), pelvis]),
+        _section(
+            "contact",
+            [
+                contact_pair_element(sph["name"], fitted["contact"])
+                for sph in osim_tables()["contact"]["spheres"]
+            ],
+        ),
         _section("tendon", tendons + limits),
         _section("actuator", [muscle_actuator_element(a) for a in actuators]),
         _section("sensor", [grf_sensor_element(s) for s in SIDES]),

@@ -60,12 +60,15 @@ def mujoco_active_length(norm_length: np.ndarray, lmin: float, lmax: float) -> n
 
 
 def mujoco_passive_length(norm_length: np.ndarray, lmax: float, fpmax: float) -> np.ndarray:
-    """MuJoCo's passive force (cubic from l = 1 to (1 + lmax)/2, then linear), as in mju_muscleBias."""
+    """MuJoCo's passive force (as mju_muscleBias): quadratic from l = 1 to b = (1 + lmax)/2, then linear.
+
+    F/F_max = fpmax * x²/2 with x = (l - 1)/(b - 1) up to b, then fpmax * (1/2 + (l - b)/(b - 1)).
+    """
     x = np.asarray(norm_length, dtype=float)
     b = 0.5 * (1.0 + lmax)
-    cubic = 0.25 * fpmax * ((x - 1.0) / (b - 1.0)) ** 3
-    linear = 0.25 * fpmax * (1.0 + 3.0 * (x - b) / (b - 1.0))
-    return np.where(x <= 1.0, 0.0, np.where(x <= b, cubic, linear))
+    quadratic = 0.5 * fpmax * ((x - 1.0) / (b - 1.0)) ** 2
+    linear = fpmax * (0.5 + (x - b) / (b - 1.0))
+    return np.where(x <= 1.0, 0.0, np.where(x <= b, quadratic, linear))
 
 
 def mujoco_force_velocity(norm_velocity: np.ndarray, fvmax: float) -> np.ndarray:

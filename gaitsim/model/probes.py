@@ -132,3 +132,36 @@ def random_excitation(
         mujoco.mj_energyVel(model, data)
         max_kinetic = max(max_kinetic, float(data.energy[1]))
     return data, max_kinetic
+
+
+def energy_balance(gm: GaitModel, seconds: float, rng: np.random.Generator, hold: float = 0.01) -> float:
+    """Largest energy created (J) during a random-excitation run from standing, beyond the work put in.
+
+    Tracks E = kinetic + gravitational energy against the work of actuators and passive forces (limit
+    springs), trapezoidal in time; contact can only remove energy, so a positive residual is energy the
+    integrator made up. Returns max over time of E(t) - E(0) - W(t).
+    """
+    model = gm.model
+    data = mujoco.MjData(model)
+    place_on_ground(gm, model, data, STANDING_POSE, 0.0)
+    mujoco.mj_forward(model, data)
+    g = float(np.linalg.norm(model.opt.gravity))
+
+    def mechanical() -> float:
+        mujoco.mj_energyVel(model, data)
+        return float(data.energy[1]) + g * float(model.body_mass @ data.xipos[:, 1])
+
+    def power() -> float:
+        return float(data.actuator_force @ data.actuator_velocity + data.qfrc_passive @ data.qvel)
+
+    start, work, worst = mechanical(), 0.0, -np.inf
+    per_hold = max(1, int(round(hold / model.opt.timestep)))
+    for step in range(int(round(seconds / model.opt.timestep))):
+        if step % per_hold == 0:
+            data.ctrl[:] = rng.uniform(0.0, 1.0, model.nu)
+        before = power()
+        mujoco.mj_step(model, data)
+        mujoco.mj_forward(model, data)
+        work += 0.5 * (before + power()) * model.opt.timestep
+        worst = max(worst, mechanical() - start - work)
+    return worst
