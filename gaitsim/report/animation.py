@@ -110,7 +110,8 @@ def animate_results(path: str, start: float, end: float) -> ModelAnimation:
     else:
         frames = stick_frames(model, qpos)
         renderer = "stick figure (no OpenGL backend available)"
-    film = frames[:FILM_FRAMES, :, FRAME_WIDTH // 4 : 3 * FRAME_WIDTH // 4]  # the model is in the middle half
+    margin = FRAME_WIDTH * 3 // 16  # the model walks in the middle 5/8 of the view
+    film = frames[:FILM_FRAMES, :, margin : FRAME_WIDTH - margin]
     return ModelAnimation(
         tuple(film), tuple(float(p) for p in film_pct), gif_bytes(frames[FILM_FRAMES:]), renderer
     )

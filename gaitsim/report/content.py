@@ -402,6 +402,6 @@ def _convergence_section(conditions: Sequence[Condition]) -> Section:
         "convergence",
         "Optimization convergence",
         text,
-        draw=partial(figures.draw_convergence, histories=histories),
-        height_in=2.8,
+        draw=partial(figures.draw_convergence, histories=histories) if histories else None,
+        height_in=2.8 if histories else 0.0,
     )
