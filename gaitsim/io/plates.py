@@ -23,16 +23,17 @@ def _intervals(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
 
 
-def _remove_offset(force: np.ndarray) -> tuple[np.ndarray, bool]:
-    """Subtract a constant unloaded reading (plates not zeroed before the trial)."""
-    fz = force[2]
+def _remove_offset(force: np.ndarray, up: np.ndarray) -> tuple[np.ndarray, float]:
+    """Subtract a constant unloaded reading (plates not zeroed); returns (force, vertical offset in N)."""
+    fz = up @ force
     floor = np.percentile(fz, 5)
-    if abs(floor) < 2.0 or abs(floor) > 80.0:
-        return force, False
+    if abs(floor) < 5.0 or abs(floor) > 80.0:  # a few N is noise, not an offset
+        return force, 0.0
     quiet = fz < floor + 10.0
     if quiet.mean() < 0.05:
-        return force, False
-    return force - np.median(force[:, quiet], axis=1, keepdims=True), True
+        return force, 0.0
+    offset = np.median(force[:, quiet], axis=1, keepdims=True)
+    return force - offset, float(up @ offset[:, 0])
 
 
 def feet_grf(c: dict, params: dict, markers: dict, frame: MarkerFrame | None, events: dict, rate: float):
@@ -51,9 +52,9 @@ def feet_grf(c: dict, params: dict, markers: dict, frame: MarkerFrame | None, ev
         force = np.asarray(plate["force"], dtype=float)[:, :n]
         if str(plate.get("unit_force", "N")).strip() not in ("N", ""):
             notes.append(f"plate {k + 1}: force unit {plate.get('unit_force')!r} assumed N")
-        force, shifted = _remove_offset(force)
-        if shifted:
-            notes.append(f"plate {k + 1}: constant unloaded offset removed")
+        force, offset = _remove_offset(force, up)
+        if offset:
+            notes.append(f"plate {k + 1}: unloaded reading of {offset:.0f} N (vertical) removed")
         vertical = up @ force
         if np.nanpercentile(vertical, 99) < -np.nanpercentile(vertical, 1):
             vertical, force = -vertical, -force  # the plate reports the action on it, not the reaction
