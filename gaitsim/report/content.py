@@ -155,8 +155,8 @@ def build_report(
             normative_trace,
             normative_label,
             overlay,
-            "Ground reaction force on the foot over stance, in body weights (vertical up +, fore-aft "
-            "anterior + = propulsive, posterior + = braking when negative).",
+            "Ground reaction force on the foot over stance, in body weights (vertical: up +; fore-aft: "
+            "anterior, i.e. propulsive, +; posterior, i.e. braking, \u2212).",
             height_in=3.1,
             xlabel="% stance (foot strike to toe-off)",
             toe_off=False,
@@ -188,7 +188,7 @@ def build_report(
     names = ", ".join(c.label for c in conditions)
     header = (
         ("Condition", names),
-        ("Subject", subject_input.name if subject_input else "none (simulation only)"),
+        ("Subject", subject_input.name if subject_input else "none"),
         ("Normative reference", band.label if band else "none"),
         ("Model", MODEL_DESCRIPTION),
         ("gaitsim version", gaitsim.__version__),
