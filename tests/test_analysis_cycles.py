@@ -183,3 +183,15 @@ def test_zeni_marker_events_against_the_events_stored_in_the_file(name):
                 if t < 0.1 or t > trial.time[-1] - 0.1:
                     continue  # an extremum at the very edge of the recording cannot be found
                 assert np.min(np.abs(found - t)) < tolerance, (side, key, t)
+
+
+def test_a_flickering_contact_does_not_cut_stance_short():
+    trial = _trial()
+    gt = trial.grf_time
+    right = trial.grf["right"].copy()
+    dip = (gt > 0.45) & (gt < 0.452)  # 2 ms below threshold in mid-stance, as a chattering contact gives
+    right[dip] = 0.0
+    trial.grf = {**trial.grf, "right": right}
+    vertical, _, n = gait_cycles(trial).side("r").curve("grf", "vertical")
+    assert n == 3
+    assert vertical[-1] < 0.1 and vertical[95] > 0.05  # still ends at foot off, not at the dip

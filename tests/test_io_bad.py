@@ -178,3 +178,21 @@ def test_unknown_suffix_and_missing_file(tmp_path):
         read_trial(other)
     with pytest.raises(InputFileError, match="no such file"):
         read_trial(tmp_path / "absent.c3d")
+
+
+def test_markers_only_trial_without_events_or_plates_still_gives_cycles(tmp_path):
+    """Gait.c3d with its analog channels (and so its force plates) removed: Zeni events from markers."""
+    import ezc3d
+
+    src = ezc3d.c3d(str(DATA / "c3d" / "Gait.c3d"))
+    c = ezc3d.c3d()
+    c["parameters"]["POINT"]["RATE"]["value"] = [100.0]
+    c["parameters"]["POINT"]["LABELS"]["value"] = tuple(src["parameters"]["POINT"]["LABELS"]["value"])
+    c["data"]["points"] = src["data"]["points"]
+    path = tmp_path / "markers_only.c3d"
+    c.write(str(path))
+    cycles = load_cycles(path)
+    assert cycles.meta["event_source"] == {"r": "markers (Zeni 2008)", "l": "markers (Zeni 2008)"}
+    with_plates = load_cycles(DATA / "c3d" / "Gait.c3d")
+    assert np.allclose(cycles.side("r").strikes, with_plates.side("r").strikes)
+    assert cycles.side("r").grf == {} and with_plates.side("r").grf != {}

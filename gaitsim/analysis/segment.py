@@ -12,7 +12,7 @@ from gaitsim.analysis.cycles import (
     SideCycles,
     normalize_cycle,
 )
-from gaitsim.analysis.events import SideEvents, side_events
+from gaitsim.analysis.events import SideEvents, crossings, side_events
 from gaitsim.analysis.spatiotemporal import spatiotemporal
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.io.opensim import muscle_key
@@ -118,25 +118,33 @@ def _grf_rows(
     force = trial.grf.get("right" if side == "r" else "left")
     if force is None or trial.grf_time is None or body_weight is None or not len(pairs):
         return {}
-    from gaitsim.analysis.events import crossings
-
     ups, downs = crossings(trial.grf_time, force[:, 1], threshold)
     rows = {"vertical": [], "fore_aft": []}
     for (start, end), off in zip(pairs, toe_off, strict=True):
         tolerance = 0.1 * (end - start)
-        near = ups[np.abs(ups - start) <= tolerance]
-        if near.size:
-            s0 = float(near[0])
-            later = downs[downs > s0]
-            s1 = float(later[0]) if later.size and later[0] < end else np.nan
-        else:
+        s0 = _nearest(ups, start, tolerance)
+        if s0 is None:
             s0, s1 = start, off
+        else:
+            # nearest the events' foot off when known (a flickering contact must not end stance early)
+            s1 = _nearest(downs, off, tolerance) if np.isfinite(off) else None
+            if s1 is None:
+                later = downs[(downs > s0) & (downs < end)]
+                s1 = float(later[0]) if later.size else np.nan
         for column, name in ((1, "vertical"), (0, "fore_aft")):
             if np.isfinite(s1) and s1 > s0:
                 rows[name].append(normalize_cycle(trial.grf_time, force[:, column], s0, s1) / body_weight)
             else:
                 rows[name].append(np.full(N_POINTS, np.nan))
     return {k: np.asarray(v) for k, v in rows.items() if np.isfinite(np.asarray(v)).all(axis=1).any()}
+
+
+def _nearest(times: np.ndarray, target: float, tolerance: float) -> float | None:
+    """The time in ``times`` nearest ``target`` if within ``tolerance``, else None."""
+    if not times.size:
+        return None
+    best = times[np.argmin(np.abs(times - target))]
+    return float(best) if abs(best - target) <= tolerance else None
 
 
 def _excitation_rows(trial: GaitTrial, side: str, pairs: np.ndarray) -> dict[str, np.ndarray]:
@@ -161,8 +169,6 @@ def _estimate_body_weight(
     Over a whole stride the mean vertical GRF of both feet equals body weight; with one foot measured,
     twice its vertical impulse over a stance divided by the stride time (left–right symmetry).
     """
-    from gaitsim.analysis.events import crossings
-
     if trial.grf_time is None or not trial.grf:
         return None
     t = trial.grf_time
