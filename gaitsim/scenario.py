@@ -87,6 +87,8 @@ class OptimizerConfig:
     #: the candidate's fitness is the mean. 1 = a single unperturbed evaluation, as in the paper
     evaluations: int = 1
     perturbation: float = 0.02
+    #: stop early after this many generations without a new best reward (0 = run all generations)
+    patience: int = 0
 
 
 @dataclass(frozen=True)
@@ -171,6 +173,7 @@ def _validate(s: Scenario) -> None:
         (0 <= o.start_spread <= 1, "optimizer.start_spread must be in [0, 1]"),
         (o.evaluations >= 1, "optimizer.evaluations must be >= 1"),
         (o.perturbation >= 0, "optimizer.perturbation must be >= 0"),
+        (o.patience >= 0, "optimizer.patience must be >= 0"),
         (r.min_step_length >= 0, "reward.min_step_length must be >= 0 m"),
         (r.max_step_time >= 0, "reward.max_step_time must be >= 0 s"),
     ]

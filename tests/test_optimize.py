@@ -93,3 +93,11 @@ def test_optimize_to_results_writes_file_and_replays_identically(tmp_path):
     assert checkpoint_path(out).exists()
     # the best reward found during optimization is reproduced by the recorded replay
     assert back.reward["total"] == pytest.approx(max(back.optimization["best"]), abs=1e-9)
+
+
+def test_patience_stops_a_stalled_run_early():
+    # popsize 2 at sigma 1e-3 around one start: improvements stop at once
+    s = SMOKE.replace(optimizer={"generations": 50, "patience": 2, "popsize": 2, "sigma0": 0.001})
+    state = _run(s)
+    assert state.generation < 50
+    assert state.generation - state.best_generation == 2

@@ -169,7 +169,11 @@ class Optimizer:
 
     @property
     def done(self) -> bool:
-        return self.state.generation >= self.scenario.optimizer.generations
+        """Budget spent, or no new best for ``optimizer.patience`` generations."""
+        o, st = self.scenario.optimizer, self.state
+        if st.generation >= o.generations:
+            return True
+        return o.patience > 0 and st.generation - st.best_generation >= o.patience
 
     # -- checkpoints ------------------------------------------------------------------------------
     def save(self, path: str | Path) -> None:
