@@ -133,3 +133,41 @@ def test_unknown_format_and_solution_only_files_are_clear_errors(sim, tmp_path):
     with pytest.raises(InputFileError, match="without time series"):
         export_results(solution, "mot", tmp_path / "x.mot")
     assert not (tmp_path / "x.mot").exists()
+
+
+@pytest.mark.opensim
+def test_mot_posed_on_gait9dof18musc_by_opensim_gives_the_clinical_angles(sim, tmp_path):
+    """OpenSim itself poses the model from the exported .mot; segment rotations give the clinical angles."""
+    osim = pytest.importorskip("opensim")
+    mot = export_results(sim, "mot", tmp_path / "walk.mot")
+    model = osim.Model(str(DATA / "models" / "gait9dof18musc.osim"))
+    state = model.initSystem()
+    table = osim.TimeSeriesTable(str(mot))
+    labels = list(table.getColumnLabels())
+    times = np.asarray(table.getIndependentColumn())
+    coordinates = model.getCoordinateSet()
+    assert times.size == int(walk.DURATION * walk.RATE)
+    assert table.getTableMetaDataAsString("inDegrees") == "yes"
+    assert all(coordinates.contains(name) for name in labels)
+
+    def rotation_deg(body: str) -> float:
+        r = model.getBodySet().get(body).getTransformInGround(state).R()
+        return float(np.degrees(np.arctan2(r.get(1, 0), r.get(0, 0))))
+
+    for row in (0, 137, 421):
+        for name in labels:
+            value = table.getDependentColumn(name)[row]
+            coordinate = coordinates.get(name)
+            is_rotation = coordinate.getMotionType() == osim.Coordinate.Rotational
+            coordinate.setValue(state, np.radians(value) if is_rotation else value, False)
+        model.realizePosition(state)
+        t = np.array([times[row]])
+        expected = walk.clinical(t, "r")
+        assert -rotation_deg("pelvis") == pytest.approx(walk.pelvis_tilt(t)[0], abs=1e-6)
+        assert rotation_deg("femur_r") - rotation_deg("pelvis") == pytest.approx(expected["hip"][0], abs=1e-6)
+        assert rotation_deg("femur_r") - rotation_deg("tibia_r") == pytest.approx(
+            expected["knee"][0], abs=1e-6
+        )
+        assert rotation_deg("talus_r") - rotation_deg("tibia_r") == pytest.approx(
+            expected["ankle"][0], abs=1e-6
+        )
