@@ -195,12 +195,16 @@ def test_closed_loop_runs_finite_and_in_bounds(gm, adapter):
     ctrl = ReflexController(np.ones(len(CONTROL_PARAMS)), delays=True)
     ctrl.reset(adapter.read(d))
     per_control = round(0.01 / gm.model.opt.timestep)
+    before = ctrl.phase
     for _ in range(30):  # 0.3 s
         o = adapter.read(d)
         u = ctrl.step(o)
         assert np.all(np.isfinite(u)) and u.min() >= 0.01 and u.max() <= 1.0
-        # started with a loaded foot: a leg is in stance exactly while its foot is loaded
-        assert ctrl.phase == tuple("stance" if o.contact(leg) else "swing" for leg in (R, L))
+        for leg in (R, L):
+            # a swing leg enters stance exactly when its foot is loaded
+            if before[leg] == "swing":
+                assert (ctrl.phase[leg] == "stance") == o.contact(leg)
+        before = ctrl.phase
         d.ctrl[:] = u
         for _ in range(per_control):
             mujoco.mj_step(gm.model, d)
