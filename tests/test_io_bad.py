@@ -97,18 +97,32 @@ def test_header_flips_are_caught_before_ezc3d(tmp_path):
         read_trial(damaged)
 
 
-def test_trial_without_events_or_plates_or_markers_is_a_clear_error(tmp_path):
+def _write_points(path: Path, labels: list[str], points: np.ndarray) -> Path:
+    """A C3D holding only these points (4 x labels x frames, mm) at 100 Hz: no analogs, plates or events."""
     import ezc3d
 
     c = ezc3d.c3d()
     c["parameters"]["POINT"]["RATE"]["value"] = [100.0]
-    c["parameters"]["POINT"]["LABELS"]["value"] = ("M1", "M2")
+    c["parameters"]["POINT"]["LABELS"]["value"] = tuple(labels)
+    c["data"]["points"] = points
+    c.write(str(path))
+    return path
+
+
+def _gait_points(drop: tuple[str, ...] = ()) -> tuple[list[str], np.ndarray]:
+    import ezc3d
+
+    src = ezc3d.c3d(str(DATA / "c3d" / "Gait.c3d"))
+    labels = list(src["parameters"]["POINT"]["LABELS"]["value"])
+    keep = [i for i, name in enumerate(labels) if name not in drop]
+    return [labels[i] for i in keep], src["data"]["points"][:, keep, :]
+
+
+def test_trial_without_events_or_plates_or_markers_is_a_clear_error(tmp_path):
     points = np.zeros((4, 2, 200))
     points[:3] = np.random.default_rng(0).normal(size=(3, 2, 200))
     points[3] = 1.0
-    c["data"]["points"] = points
-    path = tmp_path / "unknown_markers.c3d"
-    c.write(str(path))
+    path = _write_points(tmp_path / "unknown_markers.c3d", ["M1", "M2"], points)
     trial = read_trial(path)
     assert trial.angles == {} and trial.events == {} and trial.grf == {}
     with pytest.raises(InputFileError, match="nothing to analyse"):
@@ -117,17 +131,7 @@ def test_trial_without_events_or_plates_or_markers_is_a_clear_error(tmp_path):
 
 def test_missing_labels_leave_the_other_angles(tmp_path):
     """Right ankle/foot and left knee markers deleted from a Plug-in Gait file: the rest is computed."""
-    import ezc3d
-
-    src = ezc3d.c3d(str(DATA / "c3d" / "Gait.c3d"))
-    labels = list(src["parameters"]["POINT"]["LABELS"]["value"])
-    keep = [i for i, name in enumerate(labels) if name not in ("RANK", "RHEE", "RTOE", "LKNE")]
-    c = ezc3d.c3d()
-    c["parameters"]["POINT"]["RATE"]["value"] = [100.0]
-    c["parameters"]["POINT"]["LABELS"]["value"] = tuple(labels[i] for i in keep)
-    c["data"]["points"] = src["data"]["points"][:, keep, :]
-    path = tmp_path / "fewer_markers.c3d"
-    c.write(str(path))
+    path = _write_points(tmp_path / "fewer_markers.c3d", *_gait_points(drop=("RANK", "RHEE", "RTOE", "LKNE")))
     trial = read_trial(path)
     assert set(trial.angles) == {"pelvis_tilt", "hip_r"}  # no RANK: no shank; no LKNE: no left thigh
     full = read_trial(DATA / "c3d" / "Gait.c3d")
@@ -182,15 +186,7 @@ def test_unknown_suffix_and_missing_file(tmp_path):
 
 def test_markers_only_trial_without_events_or_plates_still_gives_cycles(tmp_path):
     """Gait.c3d with its analog channels (and so its force plates) removed: Zeni events from markers."""
-    import ezc3d
-
-    src = ezc3d.c3d(str(DATA / "c3d" / "Gait.c3d"))
-    c = ezc3d.c3d()
-    c["parameters"]["POINT"]["RATE"]["value"] = [100.0]
-    c["parameters"]["POINT"]["LABELS"]["value"] = tuple(src["parameters"]["POINT"]["LABELS"]["value"])
-    c["data"]["points"] = src["data"]["points"]
-    path = tmp_path / "markers_only.c3d"
-    c.write(str(path))
+    path = _write_points(tmp_path / "markers_only.c3d", *_gait_points())
     cycles = load_cycles(path)
     assert cycles.meta["event_source"] == {"r": "markers (Zeni 2008)", "l": "markers (Zeni 2008)"}
     with_plates = load_cycles(DATA / "c3d" / "Gait.c3d")

@@ -12,6 +12,9 @@ from gaitsim.io.markers import hip_centres, marker_angles, recognized_marker_set
 
 FRAMES = 40
 THIGH, SHANK = 0.42, 0.41
+#: A foot-flat stance posture and a swing posture (clinical angles, deg).
+STANCE = {"tilt": 8.0, "hip": 20.0, "knee": 5.0, "ankle": -7.0}
+SWING = {"tilt": 8.0, "hip": 30.0, "knee": 60.0, "ankle": -5.0}
 
 
 def _posture_markers(stance: dict, swing: dict, lab: np.ndarray) -> tuple[dict, dict]:
@@ -93,9 +96,7 @@ def test_known_postures_are_recovered(lab, tilt, stance_hip, stance_knee, swing_
 
 
 def test_isb_names_give_the_same_angles_as_plug_in_gait_names():
-    stance = {"tilt": 8.0, "hip": 20.0, "knee": 5.0, "ankle": -7.0}
-    swing = {"tilt": 8.0, "hip": 30.0, "knee": 60.0, "ankle": -5.0}
-    markers, expected = _posture_markers(stance, swing, LABS["x forward, z up"])
+    markers, expected = _posture_markers(STANCE, SWING, LABS["x forward, z up"])
     isb_names = {
         "RASI": "R_IAS",
         "LASI": "L_IAS",
@@ -114,9 +115,7 @@ def test_isb_names_give_the_same_angles_as_plug_in_gait_names():
 
 
 def test_medial_markers_are_averaged_with_the_lateral_ones():
-    stance = {"tilt": 8.0, "hip": 20.0, "knee": 5.0, "ankle": -7.0}
-    swing = {"tilt": 8.0, "hip": 30.0, "knee": 60.0, "ankle": -5.0}
-    markers, expected = _posture_markers(stance, swing, LABS["x forward, z up"])
+    markers, expected = _posture_markers(STANCE, SWING, LABS["x forward, z up"])
     right = LABS["x forward, z up"][2]
     # ISB lateral and medial epicondyles 5 cm either side of the knee centre, but the lateral one 1 cm high
     markers["R_FLE"] = markers.pop("RKNE") + 0.05 * right + np.array([0, 0, 0.01])
@@ -138,8 +137,7 @@ def test_no_pelvis_or_no_travel_gives_no_angles():
 
 @pytest.mark.parametrize("missing", ["RHEE", "RTOE"])
 def test_missing_foot_marker_drops_only_the_ankle(missing):
-    stance = {"tilt": 8.0, "hip": 20.0, "knee": 5.0, "ankle": -7.0}
-    markers, expected = _posture_markers(stance, stance, LABS["x forward, z up"])
+    markers, expected = _posture_markers(STANCE, STANCE, LABS["x forward, z up"])
     del markers[missing]
     angles = marker_angles(markers)
     assert "ankle_r" not in angles
