@@ -139,3 +139,13 @@ def test_failed_write_keeps_the_existing_file(tmp_path):
         write_results(path, bad)
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["r.h5"]  # no temp files left behind
+
+
+def test_written_files_have_ordinary_permissions(tmp_path):
+    import os
+    import stat
+
+    path = write_results(tmp_path / "r.h5", _results())
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
