@@ -124,14 +124,17 @@ def test_medial_markers_are_averaged_with_the_lateral_ones():
     assert np.allclose(angles["knee_r"], expected["knee_r"], atol=1e-6)
 
 
-def test_no_pelvis_or_no_travel_gives_no_angles():
-    markers, _ = _posture_markers(
-        {"tilt": 0.0, "hip": 0.0, "knee": 0.0, "ankle": 0.0},
-        {"tilt": 0.0, "hip": 0.0, "knee": 0.0, "ankle": 0.0},
-        LABS["x forward, z up"],
-    )
-    standing = {k: np.repeat(v[:1], FRAMES, axis=0) for k, v in markers.items()}
-    assert marker_angles(standing) == {}
+def test_treadmill_walk_uses_the_way_the_pelvis_faces():
+    markers, expected = _posture_markers(STANCE, SWING, LABS["-x forward, z up"])
+    fwd = LABS["-x forward, z up"][0]
+    in_place = {k: v - (0.03 * np.arange(FRAMES))[:, None] * fwd for k, v in markers.items()}  # no travel
+    angles = marker_angles(in_place)
+    for key, values in expected.items():
+        assert np.allclose(angles[key], values, atol=1e-6), key
+
+
+def test_no_pelvis_markers_gives_no_angles():
+    markers, _ = _posture_markers(STANCE, SWING, LABS["x forward, z up"])
     assert marker_angles({k: v for k, v in markers.items() if "ASI" not in k and "PSI" not in k}) == {}
 
 

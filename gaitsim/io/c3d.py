@@ -22,7 +22,7 @@ from gaitsim.io.markers import foot_point, marker_angles, pelvis_centre, recogni
 from gaitsim.io.plates import feet_grf
 
 LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "in": 0.0254}
-#: Plug-in Gait model outputs: angle key -> (label without side letter, component index).
+#: Plug-in Gait model outputs: angle key -> label without the side letter (X component = sagittal).
 PIG_ANGLES = {"pelvis_tilt": "PelvisAngles", "hip": "HipAngles", "knee": "KneeAngles", "ankle": "AnkleAngles"}
 EVENT_NAMES = {"foot strike": "foot_strike", "foot off": "foot_off"}
 SIDE_NAMES = {"right": "r", "left": "l"}
@@ -63,13 +63,17 @@ def read_events(params: dict, first_frame: int, rate: float, duration: float) ->
     contexts = _param(params, "EVENT", "CONTEXTS") or []
     raw = np.asarray(_param(params, "EVENT", "TIMES", []), dtype=float)
     n = len(labels)
+    used = _first_number(_param(params, "EVENT", "USED"))
+    if used is not None and int(used) < n:  # entries past EVENT:USED are leftovers, not events
+        n = int(used)
+        labels = list(labels)[:n]
     warnings: list[str] = []
     if n == 0:
         return {}, warnings
     if raw.ndim == 2 and raw.shape[0] == 2:
         minutes, seconds = raw[0], raw[1]
-    elif raw.size == 2 * n:  # flat: pairs (minutes, seconds)
-        minutes, seconds = raw.reshape(n, 2).T
+    elif raw.ndim == 1 and raw.size >= 2 * n:  # flat: pairs (minutes, seconds)
+        minutes, seconds = raw[: 2 * n].reshape(n, 2).T
     elif raw.size == n:
         minutes, seconds = np.zeros(n), raw
     else:

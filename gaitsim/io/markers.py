@@ -9,13 +9,14 @@ Two marker sets are recognized (labels after any ``Subject:`` prefix is removed)
 
 Method (documented in docs/io.md): the vertical axis is the lab axis along which the pelvis stands
 highest above the feet; the progression direction is the horizontal direction of the pelvis' net
-displacement. Every point is projected onto (forward, up). Hip joint centres by Harrington et al. 2007
-(pelvis width and depth from the ASIS/PSIS) in the 3-D pelvis frame; knee centre = lateral knee marker
-(mid-epicondyles with ISB); ankle centre = lateral malleolus marker (mid-malleoli with ISB); foot axis
-heel -> toe (calcaneus -> 2nd metatarsal head). Angles, degrees, clinical signs:
-pelvis tilt = ASIS below PSIS (anterior +); hip = thigh angle + pelvis tilt (flexion +);
-knee = thigh - shank angle (flexion +); ankle = foot pitch - shank angle, less the foot pitch
-measured while the foot is flat (dorsiflexion +).
+displacement (on a treadmill, the direction the pelvis faces: PSIS -> ASIS). Every point is
+projected onto (forward, up). Hip joint centres by Harrington et al. 2007 (pelvis width and depth
+from the ASIS/PSIS) in the 3-D pelvis frame; knee centre = lateral knee marker (mid-epicondyles with
+ISB); ankle centre = lateral malleolus marker (mid-malleoli with ISB); foot axis heel -> toe
+(calcaneus -> 2nd metatarsal head). Angles, degrees, clinical signs: pelvis tilt = ASIS below PSIS
+(anterior +); hip = thigh angle + pelvis tilt (flexion +); knee = thigh - shank angle (flexion +);
+ankle = foot pitch - shank angle, less the foot pitch measured while the foot is flat
+(dorsiflexion +).
 """
 
 from __future__ import annotations
@@ -129,8 +130,17 @@ def sagittal_frame(points: dict[str, np.ndarray]) -> MarkerFrame | None:
         return None
     travel = pelvis[valid[-1]] - pelvis[valid[0]]
     travel = travel - (travel @ up) * up
+    if float(np.linalg.norm(travel)) < 0.2:  # under 20 cm of travel (treadmill): the way the pelvis faces
+        front = _mid(find(points, "asis", "r"), find(points, "asis", "l"))
+        back = _mid(find(points, "psis", "r"), find(points, "psis", "l"))
+        if back is None:
+            back = next((points[k] for k in SACRUM_LABELS if k in points), None)
+        if front is None or back is None:
+            return None
+        travel = _finite_mean(front - back)
+        travel = travel - (travel @ up) * up
     norm = float(np.linalg.norm(travel))
-    if norm < 0.2:  # less than 20 cm of travel: no clear progression direction
+    if not norm > 0:
         return None
     return MarkerFrame(up=up, forward=travel / norm)
 
