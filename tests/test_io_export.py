@@ -139,8 +139,11 @@ def test_unknown_format_and_solution_only_files_are_clear_errors(sim, tmp_path):
 def test_mot_posed_on_gait9dof18musc_by_opensim_gives_the_clinical_angles(sim, tmp_path):
     """OpenSim itself poses the model from the exported .mot; segment rotations give the clinical angles."""
     osim = pytest.importorskip("opensim")
+    osim.Logger.removeFileSink()  # OpenSim would write opensim.log beside the model
     mot = export_results(sim, "mot", tmp_path / "walk.mot")
-    model = osim.Model(str(DATA / "models" / "gait9dof18musc.osim"))
+    model_file = tmp_path / "gait9dof18musc.osim"
+    model_file.write_bytes((DATA / "models" / "gait9dof18musc.osim").read_bytes())
+    model = osim.Model(str(model_file))
     state = model.initSystem()
     table = osim.TimeSeriesTable(str(mot))
     labels = list(table.getColumnLabels())
