@@ -93,7 +93,7 @@ def test_bad_c3d_files_are_one_line_errors(path):
         _one_line_error(command, str(path))
 
 
-def test_sources_without_cycles_or_curves_are_clear_errors():
+def test_sources_without_cycles_or_curves_are_clear_errors(tmp_path):
     # 1.2 s of IK: the right foot strikes once inside it (0.22 s on its clock; next at 1.45 s)
     _one_line_error(
         ["compare", str(DATA / "opensim" / "subject01_walk1_ik.mot"), "schwartz2008:Free"],
@@ -108,9 +108,10 @@ def test_sources_without_cycles_or_curves_are_clear_errors():
         ["compare", str(DATA / "c3d" / "Analysis.c3d"), "schwartz2008:Free", "--side", "X"], "side"
     )
     _one_line_error(
-        ["export", str(DATA / "c3d" / "Analysis.c3d"), "--format", "mot", "-o", "/tmp/never.mot"],
+        ["export", str(DATA / "c3d" / "Analysis.c3d"), "--format", "mot", "-o", str(tmp_path / "never.mot")],
         "not an HDF5 file",
     )
+    assert not (tmp_path / "never.mot").exists()
 
 
 def test_real_subprocess_reports_a_hanging_file_in_one_line():
