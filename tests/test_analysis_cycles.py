@@ -195,3 +195,21 @@ def test_a_flickering_contact_does_not_cut_stance_short():
     vertical, _, n = gait_cycles(trial).side("r").curve("grf", "vertical")
     assert n == 3
     assert vertical[-1] < 0.1 and vertical[95] > 0.05  # still ends at foot off, not at the dip
+
+
+@pytest.mark.parametrize("name", ["PiG_Motion-FlatFoot-Full.c3d", "FunctionalWalk.c3d"])
+def test_events_found_without_the_stored_ones_match_them(name):
+    """Stored events removed: plate contacts and plate-aligned Zeni events land within 30 ms of them."""
+    from pathlib import Path
+
+    from gaitsim.io import read_trial
+
+    trial = read_trial(Path(__file__).parent / "data" / "c3d" / name)
+    stored, trial.events = trial.events, {}
+    cycles = gait_cycles(trial)
+    for side in ("r", "l"):
+        assert cycles.meta["event_source"][side].startswith(("grf", "markers (Zeni 2008), shifted"))
+        found = np.asarray(cycles.meta["events"][side]["strikes"])
+        for t in stored[f"foot_strike_{side}"]:
+            if found.min() - 0.1 < t < found.max() + 0.1:
+                assert np.min(np.abs(found - t)) < 0.03, (side, t)

@@ -189,6 +189,7 @@ def test_markers_only_trial_without_events_or_plates_still_gives_cycles(tmp_path
     path = _write_points(tmp_path / "markers_only.c3d", *_gait_points())
     cycles = load_cycles(path)
     assert cycles.meta["event_source"] == {"r": "markers (Zeni 2008)", "l": "markers (Zeni 2008)"}
-    with_plates = load_cycles(DATA / "c3d" / "Gait.c3d")
-    assert np.allclose(cycles.side("r").strikes, with_plates.side("r").strikes)
+    with_plates = load_cycles(DATA / "c3d" / "Gait.c3d")  # the same events, shifted to its plate contacts
+    shift = with_plates.side("r").strikes - cycles.side("r").strikes
+    assert np.allclose(shift, shift[0, 0]) and 0.0 < shift[0, 0] < 0.1
     assert cycles.side("r").grf == {} and with_plates.side("r").grf != {}

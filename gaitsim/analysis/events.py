@@ -21,6 +21,9 @@ from gaitsim.gaitdata import GaitTrial
 
 #: Shortest plausible stride (s): peaks closer than ~this are one event.
 MIN_STRIDE_S = 0.6
+#: A plate contact and a kinematic event this close (s) are the same event.
+MATCH_S = 0.2
+KINEMATIC_SOURCES = ("markers (Zeni 2008)", "angles")
 
 
 @dataclass(frozen=True)
@@ -129,3 +132,48 @@ def side_events(trial: GaitTrial, side: str, grf_threshold: float) -> SideEvents
     if not candidates:
         return SideEvents(np.empty(0), np.empty(0), "none")
     return max(candidates, key=lambda c: len(c.strikes))
+
+
+def _offsets(reference: np.ndarray, estimate: np.ndarray) -> list[float]:
+    """reference - nearest estimate, for the pairs closer than MATCH_S."""
+    if not estimate.size:
+        return []
+    out = []
+    for t in reference:
+        nearest = estimate[np.argmin(np.abs(estimate - t))]
+        if abs(t - nearest) < MATCH_S:
+            out.append(float(t - nearest))
+    return out
+
+
+def align_to_contacts(
+    trial: GaitTrial, events: dict[str, SideEvents], threshold: float
+) -> dict[str, SideEvents]:
+    """Shift kinematic events by their median lag behind the force-plate contacts the trial does have.
+
+    Zeni's heel maximum comes 20–70 ms before contact; with even one plate contact (either foot) the
+    trial's own lag is measured and removed from every kinematic event, strikes and offs separately.
+    """
+    if not any(e.source in KINEMATIC_SOURCES for e in events.values()):
+        return events
+    strike_lags: list[float] = []
+    off_lags: list[float] = []
+    for side in ("r", "l"):
+        force = grf_events(trial, side, threshold)
+        kinematic = (
+            events[side] if events[side].source in KINEMATIC_SOURCES else kinematic_events(trial, side)
+        )
+        if force is None or kinematic is None:
+            continue
+        strike_lags += _offsets(force.strikes, kinematic.strikes)
+        off_lags += _offsets(force.offs, kinematic.offs)
+    if not strike_lags:
+        return events
+    shift_strike = float(np.median(strike_lags))
+    shift_off = float(np.median(off_lags)) if off_lags else 0.0
+    aligned = dict(events)
+    for side, e in events.items():
+        if e.source in KINEMATIC_SOURCES:
+            note = f"{e.source}, shifted {shift_strike * 1000:+.0f} ms to {len(strike_lags)} plate contact(s)"
+            aligned[side] = SideEvents(e.strikes + shift_strike, e.offs + shift_off, note)
+    return aligned

@@ -12,7 +12,7 @@ from gaitsim.analysis.cycles import (
     SideCycles,
     normalize_cycle,
 )
-from gaitsim.analysis.events import SideEvents, crossings, side_events
+from gaitsim.analysis.events import SideEvents, align_to_contacts, crossings, side_events
 from gaitsim.analysis.spatiotemporal import spatiotemporal
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.io.opensim import muscle_key
@@ -49,6 +49,7 @@ def gait_cycles(trial: GaitTrial, *, grf_threshold: float = 20.0) -> GaitCycles:
     """
     notes: list[str] = []
     events = {side: side_events(trial, side, grf_threshold) for side in ("r", "l")}
+    events = align_to_contacts(trial, events, grf_threshold)
     body_weight = trial.body_weight or _estimate_body_weight(trial, events, grf_threshold, notes)
     sides = {}
     for side in ("r", "l"):
