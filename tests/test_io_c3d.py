@@ -162,7 +162,7 @@ def test_trial_without_events_gets_them_from_plates_and_markers():
     cycles = gait_cycles(trial)
     assert cycles.meta["event_source"]["r"] == "grf"
     assert np.allclose(sorted(onsets), cycles.side("r").strikes[0], atol=0.02)
-    assert cycles.meta["event_source"]["l"] == "markers (Zeni 2008)"
+    assert cycles.meta["event_source"]["l"].startswith("markers (Zeni 2008), shifted")
     assert 0.2 < cycles.speed < 0.35  # a very slow walk: 2 m in 8 s
 
 
