@@ -47,7 +47,7 @@ def reference_for(muscle: str) -> tuple[np.ndarray, np.ndarray, list[int]]:
 #: Starting (centre x, centre y, radius) of a femoral knee cylinder (m, femur frame) and the side the tendon
 #: passes (+1 anterior like the patella, -1 posterior like the condyles); several starts where one stalls.
 KNEE_CYLINDER_STARTS = {
-    "rect_fem": [(0.02, -0.40, 0.025, +1), (-0.0014, -0.374, 0.033, +1), (-0.01, -0.36, 0.03, +1)],
+    "rect_fem": [(0.0, -0.40, 0.028, +1), (0.005, -0.41, 0.025, +1), (-0.0014, -0.374, 0.033, +1)],
     "vasti": [(0.02, -0.40, 0.025, +1)],
     "gastroc": [(-0.01, -0.40, 0.03, -1), (-0.02, -0.42, 0.02, -1), (-0.015, -0.44, 0.025, -1)],
     "hamstrings": [(-0.01, -0.40, 0.03, -1)],
