@@ -271,6 +271,7 @@ def load_trial(path: str | Path) -> GaitTrial:
         body_mass=res.body_mass or None,
         speed=_mean_speed(tr),
         meta={
+            "pelvis_x": tr.qpos[:, 0],  # m, forward: per-stride speed and stride length
             "target_speed": res.target_speed,
             "weakness": res.weakness,
             "fell": res.fell,
