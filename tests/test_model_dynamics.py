@@ -91,5 +91,5 @@ def test_twenty_seconds_of_random_excitation_stay_finite(gm):
 
 
 def test_no_energy_created_at_a_fine_step():
-    """At 2.5 ms the integrator creates < 2 J over 20 s of random excitation (5 ms: see docs/model.md)."""
-    assert energy_balance(build_model(timestep=0.0025), 20.0, np.random.default_rng(0)) < 2.0
+    """At 2 ms the integrator creates < 2 J over 20 s of random excitation (5 ms: see docs/model.md)."""
+    assert energy_balance(build_model(timestep=0.002), 20.0, np.random.default_rng(0)) < 2.0

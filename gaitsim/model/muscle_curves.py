@@ -86,8 +86,9 @@ class MuJoCoMuscleShape:
 
     ``lmin``/``lmax`` shape the active curve (gainprm), ``passive_lmax``/``fpmax`` the passive one
     (biasprm), ``fvmax`` the eccentric plateau of force–velocity and ``vmax_scale`` the factor on the
-    .osim v_max that MuJoCo's quadratic concentric curve needs to follow Thelen's hyperbola (MuJoCo's
-    v_max = vmax_scale * v_max). Each RMS is in units of F_max.
+    .osim v_max given to MuJoCo (1 unless fitted: 0.72 brings MuJoCo's quadratic concentric curve closer to
+    Thelen's hyperbola, but with rigid tendons the fibres already shorten as fast as the whole MTU, so
+    the .osim value is kept). Each RMS is in units of F_max.
     """
 
     lmin: float
@@ -108,8 +109,12 @@ def fit_mujoco_shape(
     kshape_active: float = 0.45,
     af: float = 0.25,
     flen: float = 1.4,
+    fit_vmax: bool = False,
 ) -> MuJoCoMuscleShape:
-    """Least-squares fit of MuJoCo's shape numbers to one Thelen 2003 muscle (unit-free curves)."""
+    """Least-squares fit of MuJoCo's shape numbers to one Thelen 2003 muscle (unit-free curves).
+
+    With ``fit_vmax`` the v_max factor is fitted too; otherwise MuJoCo uses the .osim v_max.
+    """
     lengths = LENGTH_GRID
     active_target = thelen_active_length(lengths, kshape_active)
     # The exponential passive curve is compared up to F_max (l = 1 + strain_at_fmax); beyond it the
@@ -128,11 +133,20 @@ def fit_mujoco_shape(
         x0=[1.6, 1.0],
         bounds=([1.05, 0.01], [4.0, 20.0]),
     )
-    velocity = least_squares(
-        lambda p: mujoco_force_velocity(VELOCITY_GRID / p[1], p[0]) - velocity_target,
-        x0=[1.4, 1.0],
-        bounds=([1.01, 0.3], [3.0, 2.0]),
-    )
+    if fit_vmax:
+        velocity = least_squares(
+            lambda p: mujoco_force_velocity(VELOCITY_GRID / p[1], p[0]) - velocity_target,
+            x0=[1.4, 1.0],
+            bounds=([1.01, 0.3], [3.0, 2.0]),
+        )
+        vmax_scale = float(velocity.x[1])
+    else:
+        velocity = least_squares(
+            lambda p: mujoco_force_velocity(VELOCITY_GRID, p[0]) - velocity_target,
+            x0=[1.4],
+            bounds=([1.01], [3.0]),
+        )
+        vmax_scale = 1.0
     rms = lambda r: float(np.sqrt(np.mean(r**2)))  # noqa: E731
     return MuJoCoMuscleShape(
         lmin=float(active.x[0]),
@@ -140,7 +154,7 @@ def fit_mujoco_shape(
         passive_lmax=float(passive.x[0]),
         fpmax=float(passive.x[1]),
         fvmax=float(velocity.x[0]),
-        vmax_scale=float(velocity.x[1]),
+        vmax_scale=vmax_scale,
         rms_active=rms(active.fun),
         rms_passive=rms(passive.fun),
         rms_velocity=rms(velocity.fun),
