@@ -22,20 +22,24 @@ from gaitsim.params import ParamSpec, ParamTable
 
 _DEG = math.pi / 180.0
 
+#: Bounds are the sagittal ranges of walking itself (hip -20..40 deg flexion, knee 0..50 deg flexion,
+#: ankle -20..15 deg dorsiflexion, trunk -5..20 deg forward, 0.5..2 m/s): a random start is then a
+#: random instant of some gait, not a pose no walk passes through (FINDINGS: too wide a start
+#: distribution and nothing survives a step).
 INIT_STATE_PARAMS = ParamTable(
     [
-        ParamSpec("forward_speed", 1.2, 0.0, 2.0, unit="m/s", doc="pelvis forward velocity"),
+        ParamSpec("forward_speed", 1.2, 0.5, 2.0, unit="m/s", doc="pelvis forward velocity"),
         ParamSpec("rightward_speed", 0.0, -0.5, 0.5, unit="m/s", doc="no effect in 2D"),
         ParamSpec("pelvis_height", 0.94, 0.8, 1.0, unit="m", doc="no effect: model placed on the ground"),
-        ParamSpec("trunk_lean", 5 * _DEG, -10 * _DEG, 25 * _DEG, unit="rad", doc="+ forward"),
+        ParamSpec("trunk_lean", 5 * _DEG, -5 * _DEG, 20 * _DEG, unit="rad", doc="+ forward"),
         ParamSpec("r_hip_adduct", 0.0, -0.2, 0.2, unit="rad", doc="no effect in 2D"),
-        ParamSpec("r_hip_flex", -20 * _DEG, -60 * _DEG, 30 * _DEG, unit="rad", doc="hip_flexion = -value"),
-        ParamSpec("r_knee_extend", -10 * _DEG, -70 * _DEG, 0.0, unit="rad", doc="knee_angle = value"),
-        ParamSpec("r_ankle_flex", 0.0, -30 * _DEG, 30 * _DEG, unit="rad", doc="ankle_angle = -value"),
+        ParamSpec("r_hip_flex", -20 * _DEG, -40 * _DEG, 20 * _DEG, unit="rad", doc="hip_flexion = -value"),
+        ParamSpec("r_knee_extend", -10 * _DEG, -50 * _DEG, 0.0, unit="rad", doc="knee_angle = value"),
+        ParamSpec("r_ankle_flex", 0.0, -15 * _DEG, 20 * _DEG, unit="rad", doc="ankle_angle = -value"),
         ParamSpec("l_hip_adduct", 0.0, -0.2, 0.2, unit="rad", doc="no effect in 2D"),
-        ParamSpec("l_hip_flex", 10 * _DEG, -60 * _DEG, 30 * _DEG, unit="rad", doc="hip_flexion = -value"),
-        ParamSpec("l_knee_extend", -30 * _DEG, -70 * _DEG, 0.0, unit="rad", doc="knee_angle = value"),
-        ParamSpec("l_ankle_flex", 0.0, -30 * _DEG, 30 * _DEG, unit="rad", doc="ankle_angle = -value"),
+        ParamSpec("l_hip_flex", 10 * _DEG, -40 * _DEG, 20 * _DEG, unit="rad", doc="hip_flexion = -value"),
+        ParamSpec("l_knee_extend", -30 * _DEG, -50 * _DEG, 0.0, unit="rad", doc="knee_angle = value"),
+        ParamSpec("l_ankle_flex", 0.0, -15 * _DEG, 20 * _DEG, unit="rad", doc="ankle_angle = -value"),
     ]
 )
 

@@ -21,19 +21,10 @@ import gaitsim
 from gaitsim.atomic import atomic_path
 from gaitsim.errors import InputFileError
 from gaitsim.gaitdata import GaitTrial
+from gaitsim.model.names import COORDINATES
 
 SCHEMA_VERSION = 1
-COORDINATE_NAMES: tuple[str, ...] = (
-    "pelvis_tx",
-    "pelvis_ty",
-    "pelvis_tilt",
-    "hip_flexion_r",
-    "knee_angle_r",
-    "ankle_angle_r",
-    "hip_flexion_l",
-    "knee_angle_l",
-    "ankle_angle_l",
-)
+COORDINATE_NAMES: tuple[str, ...] = COORDINATES  #: order of state/qpos columns
 JOINT_KEYS: tuple[str, ...] = ("hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l")
 EVENT_NAMES: tuple[str, ...] = ("foot_strike_r", "foot_off_r", "foot_strike_l", "foot_off_l")
 _RAD2DEG = 180.0 / np.pi

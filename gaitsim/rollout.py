@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gaitsim.control import ReflexController, SensorAdapter
-from gaitsim.model import GaitModel, build_model
+from gaitsim.model import COORDINATES, GaitModel, build_model
 from gaitsim.results import Trajectory
 from gaitsim.reward import PaperReward, RewardTerms
 from gaitsim.scenario import Scenario
@@ -63,8 +63,8 @@ class _Recorder:
         self.activation = np.zeros((n, nm))
         self.force = np.zeros((n, nm))
         self.k = 0
-        self._qa = np.array([gm.qpos_adr[c] for c in _COORDS])
-        self._va = np.array([gm.qvel_adr[c] for c in _COORDS])
+        self._qa = np.array([gm.qpos_adr[c] for c in COORDINATES])
+        self._va = np.array([gm.qvel_adr[c] for c in COORDINATES])
 
     def record(self, ep: Episode, excitation: np.ndarray) -> None:
         k, d = self.k, ep.data
@@ -88,19 +88,6 @@ class _Recorder:
             activation=self.activation[:k].copy(),
             force=self.force[:k].copy(),
         )
-
-
-_COORDS = (
-    "pelvis_tx",
-    "pelvis_ty",
-    "pelvis_tilt",
-    "hip_flexion_r",
-    "knee_angle_r",
-    "ankle_angle_r",
-    "hip_flexion_l",
-    "knee_angle_l",
-    "ankle_angle_l",
-)
 
 
 def run_episode(
