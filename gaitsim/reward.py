@@ -5,11 +5,11 @@
 with, within one footstep, r_steps = sum dt (its duration, s), J_vel = |sum (v_pel - v_tgt) dt| (m),
 J_pel = sum theta_pel^2 dt (rad^2 s), J_mul = sum_k e_k^2 dt (s). A footstep ends, and its terms are
 paid, when a foot makes a new ground contact (load rising above the contact threshold). With
-``min_step_length > 0`` a contact counts only if the foot lands at least that far ahead of the last
-counted landing (either foot; at t = 0, the foremost foot): this is how "not unnecessarily small
-steps" is made precise — taps in place, shuffles and a forward foot tapped again earn nothing, while
-every step of a forward walk counts. With ``alternate_feet`` a counted landing must also be by the
-other foot than the last one (hopping or limping on one leg earns nothing). With ``max_step_time``
+``min_step_length > 0`` a contact counts only if the step is at least that long, i.e. the landing
+foot is that far ahead of the other foot (the clinical step length): this is how "not unnecessarily
+small steps" is made precise — taps in place and shuffles earn nothing, every step of a walk counts.
+With ``alternate_feet`` a counted landing must also be by the other foot than the last one (hopping,
+limping on one leg, or tapping the forward foot again earn nothing). With ``max_step_time``
 a footstep's r_steps is its duration capped at that many seconds: taken literally, sum r_steps is
 just the time of the last counted landing, so one late step after standing or stumbling earns the
 whole horizon; capped, only a steady sequence of steps earns it. J_vel is dropped at free speed.
@@ -75,7 +75,6 @@ class PaperReward:
         """Start an episode; ``loads`` (2,) are the feet's vertical GRF in body weights (right, left),
         ``foot_x`` (2,) their forward positions (m)."""
         self.terms = RewardTerms()
-        self._last_landing = float(np.max(foot_x))
         self._last_foot = -1
         self._reset_footstep()
         self.step_times = []
@@ -108,7 +107,6 @@ class PaperReward:
             now = bool(loads[side] > thr)
             if now and not self._contact[side]:
                 if self._counts(side, foot_x):
-                    self._last_landing = float(foot_x[side])
                     self._last_foot = side
                     self._close_footstep(time)
             self._contact[side] = now
@@ -118,7 +116,7 @@ class PaperReward:
         cfg = self.cfg
         if cfg.alternate_feet and side == self._last_foot:
             return False
-        return cfg.min_step_length <= 0.0 or foot_x[side] - self._last_landing >= cfg.min_step_length
+        return cfg.min_step_length <= 0.0 or foot_x[side] - foot_x[1 - side] >= cfg.min_step_length
 
     def _close_footstep(self, time: float) -> None:
         t = self.terms

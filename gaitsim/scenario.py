@@ -61,8 +61,8 @@ class RewardConfig:
     w_pel: float = 20.0  #: weight of J_pel (rad^2 s)
     w_mul: float = 1.0  #: weight of J_mul (s, sum of squared excitations)
     contact_threshold: float = 0.1  #: a foot is in contact when its vertical GRF exceeds this (body weights)
-    #: a new contact ends a footstep only if the foot lands at least this far (m) ahead of the last
-    #: counted landing; 0 = every new contact is a footstep (the paper's rule taken literally)
+    #: a new contact ends a footstep only if the step is at least this long (m): landing foot ahead of
+    #: the other foot; 0 = every new contact is a footstep (the paper's rule taken literally)
     min_step_length: float = 0.0
     #: a new contact counts only if made by the other foot than the last counted one
     alternate_feet: bool = False

@@ -62,7 +62,7 @@ def test_weighted_components_sum_exactly_to_total():
     assert rw.terms.n_steps == 8  # every alternation is a new contact
 
 
-def test_min_step_length_counts_forward_progress_only():
+def test_min_step_length_is_the_distance_to_the_other_foot():
     cfg = RewardConfig(min_step_length=0.2)
     rw = PaperReward(cfg, target_speed=0.0, dt=DT)
     rw.reset(np.array([0.0, 1.0]), np.array([0.0, 0.0]))
@@ -70,14 +70,14 @@ def test_min_step_length_counts_forward_progress_only():
     contacts = [(0, 1)] * 10 + [(1, 1)] * 5 + [(0, 1)] * 10 + [(1, 1)] * 5
     _walk(rw, contacts, foot_x=[(0.05, 0.0)] * len(contacts))
     assert rw.terms.n_steps == 0
-    # landing 0.3 m ahead counts; the footstep ran from t = 0 to this landing
+    # landing 0.3 m ahead of the left foot counts; the footstep ran from t = 0 to this landing
     _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.3, 0.0)] * 6)
     assert rw.terms.n_steps == 1
     assert rw.terms.steps == pytest.approx(0.36)
-    # tapping that forward foot again at the same spot earns nothing
-    _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.3, 0.0)] * 6)
+    # a step landing behind the other foot does not count
+    _walk(rw, [(1, 0)] * 5 + [(1, 1)], foot_x=[(0.3, 0.1)] * 6)
     assert rw.terms.n_steps == 1
-    # the left foot landing 0.35 m beyond the last landing (x = 0.65) counts
+    # the left foot landing 0.35 m ahead of the right counts
     _walk(rw, [(1, 0)] * 5 + [(1, 1)], foot_x=[(0.3, 0.65)] * 6)
     assert rw.terms.n_steps == 2
 
@@ -95,9 +95,9 @@ def test_alternate_feet_ignores_a_hop_on_the_same_leg():
     rw.reset(np.array([0.0, 1.0]), np.array([0.0, 0.0]))
     _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.3, 0.0)] * 6)  # right lands ahead: counts
     assert rw.terms.n_steps == 1
-    _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.8, 0.0)] * 6)  # right again, further: a hop
+    _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.8, 0.0)] * 6)  # right again, further ahead: a hop
     assert rw.terms.n_steps == 1
-    _walk(rw, [(1, 0)] * 5 + [(1, 1)], foot_x=[(0.8, 1.2)] * 6)  # then left: counts
+    _walk(rw, [(1, 0)] * 5 + [(1, 1)], foot_x=[(0.8, 1.2)] * 6)  # then left, 0.4 m ahead: counts
     assert rw.terms.n_steps == 2
 
 
