@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 
 from gaitsim.control import ReflexController, SensorAdapter
@@ -25,9 +26,18 @@ def _cached_model(weakness: tuple[tuple[str, float], ...], timestep: float) -> G
     return build_model(dict(weakness) or None, timestep=timestep or None)
 
 
+def _model_key(scenario: Scenario) -> tuple:
+    return tuple(sorted(scenario.model.weakness.items())), scenario.model.timestep
+
+
 def model_for(scenario: Scenario) -> GaitModel:
     """The compiled model of a scenario, built once per process (compilation costs ~0.1 s)."""
-    return _cached_model(tuple(sorted(scenario.model.weakness.items())), scenario.model.timestep)
+    return _cached_model(*_model_key(scenario))
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_data(weakness: tuple[tuple[str, float], ...], timestep: float) -> mujoco.MjData:
+    return mujoco.MjData(_cached_model(weakness, timestep).model)
 
 
 @dataclass
@@ -104,10 +114,12 @@ def run_episode(
     ``duration`` overrides the scenario's horizon (s). Deterministic: the same inputs give the same
     outcome bit for bit.
     """
+    # The process-wide model comes with one reusable MjData (Episode.reset clears it completely).
+    data = None if gm is not None else _cached_data(*_model_key(scenario))
     gm = gm or model_for(scenario)
     task = scenario.task
     horizon = task.duration if duration is None else float(duration)
-    ep = Episode(gm, control_dt=task.control_dt, fall_height=task.fall_height)
+    ep = Episode(gm, control_dt=task.control_dt, fall_height=task.fall_height, data=data)
     adapter = SensorAdapter(gm)
     ctrl = ReflexController(
         np.asarray(params, dtype=float), delays=scenario.controller.delays, control_dt=ep.control_dt

@@ -33,10 +33,18 @@ def _foot_body(model: mujoco.MjModel, side: str) -> int:
 class Episode:
     """Simulation state of one walk; the controller and the reward live outside it."""
 
-    def __init__(self, gm: GaitModel, *, control_dt: float = 0.01, fall_height: float = 0.6) -> None:
+    def __init__(
+        self,
+        gm: GaitModel,
+        *,
+        control_dt: float = 0.01,
+        fall_height: float = 0.6,
+        data: mujoco.MjData | None = None,
+    ) -> None:
         self.gm = gm
         self.model = gm.model
-        self.data = mujoco.MjData(gm.model)
+        #: ``data`` may be reused across episodes (allocating one costs ~1 ms); reset() clears it fully
+        self.data = mujoco.MjData(gm.model) if data is None else data
         timestep = float(gm.model.opt.timestep)
         self.substeps = max(1, round(control_dt / timestep))
         if abs(self.substeps * timestep - control_dt) > 1e-9:

@@ -101,3 +101,18 @@ def test_patience_stops_a_stalled_run_early():
     state = _run(s)
     assert state.generation < 50
     assert state.generation - state.best_generation == 2
+
+
+def test_reused_simulation_data_gives_bit_identical_episodes():
+    from gaitsim.rollout import model_for, run_episode
+
+    space = SearchSpace()
+    rng = np.random.default_rng(3)
+    a_p, a_i = space.from_unit(space.random_start(rng, 0.5))
+    b_p, b_i = space.from_unit(space.random_start(rng, 0.5))
+    sc = SMOKE.replace(task={"duration": 1.5})
+    fresh = run_episode(sc, a_p, a_i, record=True, gm=model_for(sc))  # its own new MjData
+    run_episode(sc, b_p, b_i)  # dirties the shared MjData
+    reused = run_episode(sc, a_p, a_i, record=True)
+    assert reused.reward == fresh.reward
+    assert np.array_equal(reused.trajectory.qpos, fresh.trajectory.qpos)
