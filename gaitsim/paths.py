@@ -6,7 +6,7 @@ from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 #: Shipped data (model tables, normative curves, solutions) lives in the repository's reference_data/.
-#: An installed wheel carries a copy under gaitsim/data/ (see pyproject package-data).
+#: gaitsim/data is a symlink to it, so a built wheel carries a copy (pyproject package-data).
 _CHECKOUT_DATA = PACKAGE_DIR.parent / "reference_data"
 _PACKAGED_DATA = PACKAGE_DIR / "data"
 

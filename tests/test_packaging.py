@@ -18,3 +18,11 @@ def test_every_library_package_is_listed():
     assert found - listed == set(), f"add to pyproject [tool.setuptools].packages: {found - listed}"
     assert "gaitsim_cli" in listed
     assert "cli" not in listed
+
+
+def test_shipped_data_travels_with_the_package():
+    # gaitsim/data is a link to reference_data/, so a built wheel carries the tables and solutions
+    link = ROOT / "gaitsim" / "data"
+    assert link.is_symlink() and link.resolve() == (ROOT / "reference_data").resolve()
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    assert "data/**/*" in data["gaitsim"]
