@@ -21,6 +21,15 @@ from gaitsim.model import GaitModel
 _MAX_SPEED = 200.0
 
 
+def _quiet_mujoco_warning(message: str) -> None:
+    """MuJoCo's instability warnings become fall reasons (Episode._check), not MUJOCO_LOG.TXT files."""
+
+
+# Only where nobody installed a handler: without one MuJoCo appends to MUJOCO_LOG.TXT in the cwd.
+if mujoco.get_mju_user_warning() is None:
+    mujoco.set_mju_user_warning(_quiet_mujoco_warning)
+
+
 def _foot_body(model: mujoco.MjModel, side: str) -> int:
     """Body id of a foot (the model merges calcaneus and toes into ``foot_<side>``)."""
     for name in (f"foot_{side}", f"calcn_{side}"):
@@ -57,6 +66,15 @@ class Episode:
         self._vx = gm.qvel_adr["pelvis_tx"]
         self._feet = np.array([_foot_body(gm.model, s) for s in ("r", "l")])
         self.steps_taken = 0
+        warn = self.data.warning
+        self._reset_warnings = tuple(
+            warn[int(k)]
+            for k in (
+                mujoco.mjtWarning.mjWARN_BADQPOS,
+                mujoco.mjtWarning.mjWARN_BADQVEL,
+                mujoco.mjtWarning.mjWARN_BADQACC,
+            )
+        )
 
     # -- contract ---------------------------------------------------------------------------------
     def reset(self, init_state: np.ndarray) -> None:
@@ -115,8 +133,10 @@ class Episode:
 
     def _check(self) -> str | None:
         d = self.data
-        # MuJoCo resets the state on an unstable acceleration: time jumps back.
-        if d.time < self.time - 0.5 * self.control_dt:
+        # MuJoCo resets the state on a bad position, velocity or acceleration and counts a warning
+        # (its clock then also falls behind ours, except for a reset in the very first interval).
+        w = self._reset_warnings
+        if w[0].number or w[1].number or w[2].number:
             return "numerical instability (MuJoCo reset the state)"
         ty = d.qpos[self._ty]
         fastest = np.abs(d.qvel).max()

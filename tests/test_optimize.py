@@ -116,3 +116,18 @@ def test_reused_simulation_data_gives_bit_identical_episodes():
     reused = run_episode(sc, a_p, a_i, record=True)
     assert reused.reward == fresh.reward
     assert np.array_equal(reused.trajectory.qpos, fresh.trajectory.qpos)
+
+
+def test_numerical_blow_up_is_a_fall_with_a_reason(tmp_path, monkeypatch):
+    from gaitsim.rollout import model_for
+    from gaitsim.sim import Episode
+
+    monkeypatch.chdir(tmp_path)
+    gm = model_for(SMOKE)
+    ep = Episode(gm)
+    ep.reset(SearchSpace().init.nominal)
+    ep.data.qvel[:] = 1e12  # MuJoCo rejects this acceleration and resets the state
+    assert ep.step(np.full(18, 0.5)) == "numerical instability (MuJoCo reset the state)"
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()  # no log file dropped in the user's folder
+    ep.reset(SearchSpace().init.nominal)  # and the episode can start over cleanly
+    assert ep.step(np.full(18, 0.05)) is None
