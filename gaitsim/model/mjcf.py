@@ -16,7 +16,9 @@ from gaitsim.model.skeleton import Inertial, Placement, fused_inertial, placemen
 from gaitsim.model.tables import fitted_tables, osim_body, osim_tables
 
 #: Default integration step (s); see docs/model.md for the stability/speed measurements behind it.
-DEFAULT_TIMESTEP = 0.005  # must divide the 0.01 s control interval (gaitsim.sim.Episode)
+#: 2.5 ms: divides the 0.01 s control interval; at 5 ms the integrator creates energy (docs/model.md)
+#: and walks found there are chaotic (a 1e-9 rad change of the initial state decides a fall).
+DEFAULT_TIMESTEP = 0.0025
 
 
 def _fmt(values: float | Sequence[float]) -> str:
