@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 
 from gaitsim.errors import ConfigError
 from gaitsim.report import write_built, write_report
-from gaitsim.report.content import build_report
+from gaitsim.report.content import _normative, build_report
 from gaitsim.report.figures import draw_curves
 from gaitsim.report.html import render_html
 from gaitsim.report.pdf import _Block, paginate, split_table
@@ -219,10 +219,19 @@ def test_pages_fill_top_down_and_headings_stay_with_their_block():
     assert paginate([small, huge, after], usable=10.0) == [[small], [huge], [after]]
 
 
-@pytest.mark.parametrize(("speed", "expected"), [(1.6, "Schwartz 2008 Fast"), (-0.4, "Schwartz 2008 Free")])
-def test_normative_class_matches_forward_speed_else_free(tmp_path, speed, expected):
-    # 1.6 m/s with the adult leg length 0.90 m is v/sqrt(gL) = 0.54: Fast (0.56); a walk drifting
-    # backwards has no speed class and is shown against Free
+@pytest.mark.parametrize(
+    ("speed", "expected"),
+    [(1.6, "Schwartz 2008 Fast"), (1.25, "Schwartz 2008 Free"), (0.6, "Schwartz 2008 VerySlow")],
+)
+def test_normative_class_matches_the_walking_speed(tmp_path, speed, expected):
+    # v / sqrt(g L) with the adult leg length 0.90 m: 1.6 -> 0.54 (Fast 0.56), 1.25 -> 0.42 (Free 0.43),
+    # 0.6 -> 0.20 (VerySlow 0.17)
     walk = write_walk(tmp_path / "walk.h5", speed=speed)
     report = build_report([walk], animate=False, date="2000-01-01")
     assert dict(report.header)["Normative reference"] == expected
+
+
+@pytest.mark.parametrize("speed", [None, float("nan"), -0.95, 0.0])
+def test_normative_without_a_forward_speed_is_free(speed):
+    # a replay that falls or drifts backwards has no speed class (seen: -0.95 m/s): show Free
+    assert _normative("schwartz2008", speed).label == "Schwartz 2008 Free"
