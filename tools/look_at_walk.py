@@ -1,6 +1,6 @@
 """Quick look at a results file: walk checks plus a PNG of stick figures and joint angles (for eyes).
 
-    python tools/look_at_walk.py sim.h5 out.png
+python tools/look_at_walk.py sim.h5 out.png
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import mujoco
-import numpy as np
 
 from gaitsim.model import build_model
 from gaitsim.results import COORDINATE_NAMES, read_results

@@ -28,7 +28,8 @@ def main(paths: list[str]) -> None:
         a = assess_walk(res)
         print(
             f"{p:28s} {res.seed:4d} {dur.size:5d} {first:8d} {res.provenance.get('best_generation', -1):8d} "
-            f"{res.reward['total']:8.2f} {a.speed:6.2f} {100 * a.stride_speed_cv:6.1f} {a.footsteps:5d}  {a.verdict}"
+            f"{res.reward['total']:8.2f} {a.speed:6.2f} {100 * a.stride_speed_cv:6.1f} {a.footsteps:5d}"
+            f"  {a.verdict}"
         )
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+from pathlib import Path
 
 from gaitsim.replay import replay
 from gaitsim.results import read_results, write_results
@@ -28,7 +29,11 @@ def main(src: str, dst: str) -> None:
         fell=again.fell,
         fall_reason=again.fall_reason,
         duration=again.duration,
-        provenance={**res.provenance, "model_sha256": again.provenance["model_sha256"], "source": src},
+        provenance={
+            **res.provenance,
+            "model_sha256": again.provenance["model_sha256"],
+            "source": Path(src).name,
+        },
     )
     write_results(dst, shipped)
     a = assess_walk(again)

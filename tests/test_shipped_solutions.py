@@ -1,0 +1,44 @@
+"""The shipped solutions walk when replayed (acceptance of the free-speed solution, issue 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitsim.paths import reference_file
+from gaitsim.replay import replay
+from gaitsim.results import read_results
+from gaitsim.walk_check import assess_walk
+
+SOLUTIONS = sorted(reference_file("solutions").glob("*.h5"))
+FREE = [p for p in SOLUTIONS if p.name.startswith("free_speed")]
+
+
+def test_a_free_speed_solution_is_shipped():
+    assert FREE, "reference_data/solutions/free_speed*.h5 is missing"
+
+
+@pytest.mark.parametrize("path", FREE, ids=lambda p: p.name)
+def test_free_speed_solution_walks_20_s_with_both_legs(path):
+    """What the shipped free-speed walk achieves on replay (issue 4's acceptance only in part: see README)."""
+    src = read_results(path)
+    assert src.trajectory is None  # parameters only; time series come back by replay
+    res = replay(path)
+    a = assess_walk(res)
+    assert not res.fell, res.fall_reason
+    assert res.duration == pytest.approx(20.0)
+    assert a.footsteps >= 20
+    assert a.strides_right >= 5 and a.strides_left >= 5
+    assert a.stride_time_asymmetry <= 0.10
+    assert 0.8 < a.speed < 2.0
+    # the replay reproduces the reward stored with the solution bit for bit
+    assert res.reward["total"] == src.reward["total"]
+
+
+@pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
+def test_every_shipped_solution_replays_its_stored_reward(path):
+    src = read_results(path)
+    res = replay(path)
+    assert np.isfinite(res.reward["total"])
+    assert res.reward["total"] == src.reward["total"]
+    assert src.provenance.get("model_sha256") == res.provenance["model_sha256"]
