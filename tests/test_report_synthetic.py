@@ -12,6 +12,7 @@ import numpy as np
 
 from gaitsim.model import MUSCLE_NAMES
 from gaitsim.report.content import build_report
+from gaitsim.report.inputs import load_input
 from gaitsim.results import COORDINATE_NAMES, Results, Trajectory, write_results
 
 STRIDE_S = 1.1
@@ -31,6 +32,7 @@ def write_walk(
     knee_peak_deg: float = 60.0,
     generations: int = 0,
     scenario_name: str = "synthetic",
+    provenance: dict | None = None,
 ) -> Path:
     """A results file of a perfectly periodic walk: stride 1.1 s, stance 60 %, pelvis at ``speed`` m/s.
 
@@ -92,6 +94,7 @@ def write_walk(
         trajectory=trajectory,
         events=events,
         optimization=optimization,
+        provenance=dict(provenance or {}),
     )
     return write_results(path, res)
 
@@ -128,3 +131,15 @@ def test_inputs_table_names_scenario_hash_and_cycles(tmp_path):
     assert row[8] == "4/4"
     assert dict(report.header)["Scenario"] == "synthetic: free speed, weakness SOL 60 % Fmax"
     assert report.date == "2000-01-01"
+
+
+def test_a_replay_shows_the_history_of_the_solution_it_replayed(tmp_path):
+    solution = write_walk(tmp_path / "solution.h5", generations=12)
+    replay = write_walk(tmp_path / "replay.h5", provenance={"kind": "replay", "solution": str(solution)})
+    inp = load_input(replay)
+    assert inp.simulation.best.size == 12
+    np.testing.assert_allclose(inp.simulation.best[:2], 100 - 90 * np.exp(-np.array([1.0, 2.0]) / 10))
+    solution.unlink()  # gone: the report says so instead of failing
+    report = build_report([replay], animate=False, date="2000-01-01")
+    assert report.section("convergence").draw is None
+    assert "Not available" in report.section("convergence").text

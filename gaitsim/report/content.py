@@ -394,10 +394,11 @@ def _convergence_section(conditions: Sequence[Condition]) -> Section:
         if c.input.simulation is not None and c.input.simulation.best.size
     ]
     text = (
-        "Best and population-mean reward per CMA-ES generation of the optimization that found each solution."
+        "Best and population-mean reward per CMA-ES generation of the optimization that found each solution "
+        "(for a replay: read from the solution file it replayed)."
     )
     if not histories:
-        text += " Not available: the inputs hold no optimization history (replays and lab data do not)."
+        text += " Not available: no input holds one (lab data, or a replay whose solution is gone)."
     return Section(
         "convergence",
         "Optimization convergence",

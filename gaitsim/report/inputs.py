@@ -84,7 +84,7 @@ def _simulation_info(path: Path) -> SimulationInfo:
     from gaitsim.results import read_results
 
     res = read_results(path)
-    opt = res.optimization or {}
+    opt = res.optimization or _replayed_history(res.provenance)
     return SimulationInfo(
         target_speed=res.target_speed,
         weakness=dict(res.weakness),
@@ -97,6 +97,19 @@ def _simulation_info(path: Path) -> SimulationInfo:
         best=np.asarray(opt.get("best", np.empty(0)), dtype=float).ravel(),
         mean=np.asarray(opt.get("mean", np.empty(0)), dtype=float).ravel(),
     )
+
+
+def _replayed_history(provenance: dict) -> dict:
+    """A replay keeps no optimization history; the solution it replayed does, when it is still there."""
+    from gaitsim.results import read_results
+
+    solution = provenance.get("solution") if provenance.get("kind") == "replay" else None
+    if not solution or not Path(solution).is_file():
+        return {}
+    try:
+        return read_results(solution).optimization or {}
+    except InputFileError:
+        return {}
 
 
 def _scenario_name(toml_text: str) -> str:
