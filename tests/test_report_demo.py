@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import shutil
 import time
 from pathlib import Path
 
-import pytest
-from test_report_synthetic import write_walk
 from typer.testing import CliRunner
 
 from gaitsim.report import demo
@@ -52,28 +49,25 @@ def test_demo_without_a_shipped_solution_is_a_one_line_error(tmp_path, monkeypat
     )
 
 
-def test_demo_writes_results_html_and_pdf(tmp_path, monkeypatch):
-    """The demo's plumbing, with the replay standing in for a copy of a synthetic walk."""
-    solution = write_walk(tmp_path / "free_speed.h5")
-    monkeypatch.setenv("GAITSIM_RENDERER", "stick")
-    monkeypatch.setattr("gaitsim.replay.replay_file", lambda src, out, **_: Path(shutil.copy(src, out)))
-    paths = demo.run_demo(tmp_path / "out", echo=lambda _: None, solution=solution)
-    assert [p.name for p in paths] == ["free_speed.h5", "report.html", "report.pdf"]
-    assert "Free-speed walking" not in paths[1].read_text(encoding="utf-8")
-    assert "gaitsim demo: free-speed walking against normative data" in paths[1].read_text(encoding="utf-8")
-    assert paths[2].read_bytes().startswith(b"%PDF")
-
-
-@pytest.mark.slow
 def test_demo_from_the_shipped_solution_under_a_minute(tmp_path):
-    try:
-        demo.free_speed_solution()
-    except Exception as exc:  # noqa: BLE001 - the solution is shipped by the optimizer work
-        pytest.skip(f"no shipped free-speed solution yet ({exc})")
+    demo.free_speed_solution()  # shipped in reference_data/solutions/: its absence is a failure
     start = time.perf_counter()
     result = runner.invoke(app, ["demo", "-o", str(tmp_path / "demo")])
     elapsed = time.perf_counter() - start
     assert result.exit_code == 0, result.output
     for name in ("free_speed.h5", "report.html", "report.pdf"):
         assert (tmp_path / "demo" / name).stat().st_size > 10_000
+    html = (tmp_path / "demo" / "report.html").read_text(encoding="utf-8")
+    assert "gaitsim demo: free-speed walking against normative data" in html
+    assert (tmp_path / "demo" / "report.pdf").read_bytes().startswith(b"%PDF")
     assert elapsed < 60
+
+
+def test_showcase_command_writes_the_committed_set(tmp_path):
+    """`gaitsim demo --showcase` (reports/README.md) writes exactly the reports committed in reports/."""
+    committed = sorted(
+        p.name for p in (Path(__file__).parents[1] / "reports").glob("*.*") if p.suffix != ".md"
+    )
+    result = runner.invoke(app, ["demo", "--showcase", "-o", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == committed
