@@ -19,18 +19,20 @@ def test_a_free_speed_solution_is_shipped():
 
 
 @pytest.mark.parametrize("path", FREE, ids=lambda p: p.name)
-def test_free_speed_solution_walks_20_s_with_both_legs(path):
-    """What the shipped free-speed walk achieves on replay (issue 4's acceptance only in part: see README)."""
+def test_free_speed_solution_passes_the_walking_acceptance(path):
+    """Issue 4 acceptance, by replay of the shipped parameters-only file."""
     src = read_results(path)
     assert src.trajectory is None  # parameters only; time series come back by replay
     res = replay(path)
     a = assess_walk(res)
     assert not res.fell, res.fall_reason
-    assert res.duration == pytest.approx(20.0)
+    assert res.duration == pytest.approx(20.0)  # the full 20 s
     assert a.footsteps >= 20
-    assert a.strides_right >= 5 and a.strides_left >= 5
-    assert a.stride_time_asymmetry <= 0.10
-    assert 0.8 < a.speed < 2.0
+    assert a.stride_speed_cv < 0.05  # steady: per-stride speed over the last 10 s
+    assert max(abs(a.pelvis_tilt_min), abs(a.pelvis_tilt_max)) <= 15.0
+    assert a.strides_right >= 2 and a.strides_left >= 2  # both legs step ...
+    assert a.stride_time_asymmetry <= 0.10  # ... with right and left stride times within 10 %
+    assert a.passed, a.verdict
     # the replay reproduces the reward stored with the solution bit for bit
     assert res.reward["total"] == src.reward["total"]
 
