@@ -119,7 +119,7 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
     by_muscles: dict[str, list[Replayed]] = {}
     for r in replayed:
         if r.weakness:
-            by_muscles.setdefault("+".join(sorted(r.weakness)), []).append(r)
+            by_muscles.setdefault(_weakness_key(r.weakness), []).append(r)
     for muscles, weak in sorted(by_muscles.items()):
         stem, title = WEAKNESS_FIGURES.get(
             muscles,
@@ -128,6 +128,18 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
         weak = sorted(weak, key=lambda r: sorted(r.weakness.values()), reverse=True)
         groups.append((stem, title, free + weak))
     return groups
+
+
+def _weakness_key(weakness: dict[str, float]) -> str:
+    """Weakened muscles as the paper names them: both legs of soleus -> "SOL"; else the muscle names."""
+    from gaitsim.model.names import LEG_MUSCLES
+
+    abbreviation = dict(LEG_MUSCLES)
+    bases = {name.rsplit("_", 1)[0] for name in weakness}
+    both_legs = all(f"{b}_{side}" in weakness for b in bases for side in ("r", "l"))
+    if both_legs and len(weakness) == 2 * len(bases) and bases <= abbreviation.keys():
+        return "+".join(sorted(abbreviation[b] for b in bases))
+    return "+".join(sorted(weakness))
 
 
 def _speed(r: Replayed) -> float:
