@@ -17,6 +17,7 @@ from gaitsim.report import write_built, write_report
 from gaitsim.report.content import _normative, build_report
 from gaitsim.report.figures import draw_curves
 from gaitsim.report.html import render_html
+from gaitsim.report.inputs import describe_weakness, paper_weakness
 from gaitsim.report.pdf import _Block, paginate, split_table
 from gaitsim.report.style import ANGLES, EXCITATIONS, GRFS, SIDE_COLORS
 from gaitsim.report.tables import Table
@@ -235,3 +236,12 @@ def test_normative_class_matches_the_walking_speed(tmp_path, speed, expected):
 def test_normative_without_a_forward_speed_is_free(speed):
     # a replay that falls or drifts backwards has no speed class (seen: -0.95 m/s): show Free
     assert _normative("schwartz2008", speed).label == "Schwartz 2008 Free"
+
+
+def test_weakness_of_both_legs_is_named_by_the_papers_abbreviation():
+    assert paper_weakness({"soleus_r": 0.6, "soleus_l": 0.6}) == {"SOL": 0.6}
+    assert paper_weakness({"gastroc_r": 0.8, "gastroc_l": 0.6}) == {"gastroc_r": 0.8, "gastroc_l": 0.6}
+    assert paper_weakness({"tib_ant_r": 0.5}) == {"tib_ant_r": 0.5}
+    assert describe_weakness({"soleus_r": 0.6, "soleus_l": 0.6, "gastroc_l": 0.8}) == (
+        "SOL 60 % Fmax, gastroc_l 80 % Fmax"
+    )

@@ -71,3 +71,11 @@ def test_showcase_command_writes_the_committed_set(tmp_path):
     result = runner.invoke(app, ["demo", "--showcase", "-o", str(tmp_path)])
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in tmp_path.iterdir()) == committed
+
+
+def test_weakness_stored_per_leg_groups_with_the_papers_figures():
+    per_leg = Replayed(Path("weak_SOL0.6.h5"), Path("/tmp/x.h5"), None, {"soleus_r": 0.6, "soleus_l": 0.6})
+    assert [stem for stem, _, _ in showcase_groups([_replayed("free_speed"), per_leg])] == [
+        "free_speed",
+        "sol_weakness",
+    ]

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from gaitsim.errors import GaitsimError, InputFileError
 from gaitsim.paths import reference_file
+from gaitsim.report.inputs import paper_weakness
 
 SOLUTIONS_DIR = ("solutions",)
 FREE_SPEED_GLOB = "free_speed*.h5"
@@ -132,14 +133,7 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
 
 def _weakness_key(weakness: dict[str, float]) -> str:
     """Weakened muscles as the paper names them: both legs of soleus -> "SOL"; else the muscle names."""
-    from gaitsim.model.names import LEG_MUSCLES
-
-    abbreviation = dict(LEG_MUSCLES)
-    bases = {name.rsplit("_", 1)[0] for name in weakness}
-    both_legs = all(f"{b}_{side}" in weakness for b in bases for side in ("r", "l"))
-    if both_legs and len(weakness) == 2 * len(bases) and bases <= abbreviation.keys():
-        return "+".join(sorted(abbreviation[b] for b in bases))
-    return "+".join(sorted(weakness))
+    return "+".join(sorted(paper_weakness(weakness)))
 
 
 def _speed(r: Replayed) -> float:

@@ -120,11 +120,28 @@ def _scenario_name(toml_text: str) -> str:
     return name if isinstance(name, str) else ""
 
 
+def paper_weakness(weakness: dict[str, float]) -> dict[str, float]:
+    """Both legs weakened alike, named as the paper does: ``soleus_r`` and ``soleus_l`` at 0.6 -> ``SOL`` 0.6.
+
+    Anything else keeps its muscle names.
+    """
+    from gaitsim.model.names import LEG_MUSCLES
+
+    rest = dict(weakness)
+    named: dict[str, float] = {}
+    for muscle, abbreviation in LEG_MUSCLES:
+        right, left = rest.get(f"{muscle}_r"), rest.get(f"{muscle}_l")
+        if right is not None and right == left:
+            named[abbreviation] = rest.pop(f"{muscle}_r")
+            del rest[f"{muscle}_l"]
+    return {**named, **rest}
+
+
 def describe_weakness(weakness: dict[str, float]) -> str:
     """Human words for a weakness mapping (factor on Fmax), e.g. ``SOL 50 % Fmax, GAS 50 % Fmax``."""
     if not weakness:
         return "none"
-    return ", ".join(f"{k} {100 * v:.0f} % Fmax" for k, v in sorted(weakness.items()))
+    return ", ".join(f"{k} {100 * v:.0f} % Fmax" for k, v in sorted(paper_weakness(weakness).items()))
 
 
 def weakness_json(weakness: dict[str, float]) -> str:
