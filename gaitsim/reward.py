@@ -12,7 +12,9 @@ With ``alternate_feet`` a counted landing must also be by the other foot than th
 limping on one leg, or tapping the forward foot again earn nothing). With ``max_step_time``
 a footstep's r_steps is its duration capped at that many seconds: taken literally, sum r_steps is
 just the time of the last counted landing, so one late step after standing or stumbling earns the
-whole horizon; capped, only a steady sequence of steps earns it. J_vel is dropped at free speed.
+whole horizon; capped, only a steady sequence of steps earns it. With ``charge_open_footstep`` the
+costs of the footstep still open when the episode ends are charged too (no r_steps for it): taken
+literally, a model that stops stepping never pays J_vel. J_vel is dropped at free speed.
 """
 
 from __future__ import annotations
@@ -117,6 +119,15 @@ class PaperReward:
         if cfg.alternate_feet and side == self._last_foot:
             return False
         return cfg.min_step_length <= 0.0 or foot_x[side] - foot_x[1 - side] >= cfg.min_step_length
+
+    def finish(self) -> None:
+        """End of episode: charge the open footstep's costs if the scenario says so."""
+        if self.cfg.charge_open_footstep and self._t_step > 0.0:
+            t = self.terms
+            t.vel += abs(self._vel_int)
+            t.pel += self._pel_int
+            t.mul += self._mul_int
+            self._reset_footstep()
 
     def _close_footstep(self, time: float) -> None:
         t = self.terms

@@ -157,6 +157,7 @@ def run_episode(
         if rec is not None:
             rec.record(ep, u)
 
+    reward.finish()
     survived = ep.time if reason is None else ep.time - ep.control_dt
     distance = ep.forward_position - x0
     if not np.isfinite(distance):

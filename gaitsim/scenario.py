@@ -68,6 +68,8 @@ class RewardConfig:
     alternate_feet: bool = False
     #: r_steps of one footstep is its duration capped at this (s); 0 = no cap (the paper literally)
     max_step_time: float = 0.0
+    #: at the end of an episode, charge the costs (J_vel, J_pel, J_mul) of the footstep still open
+    charge_open_footstep: bool = False
 
 
 @dataclass(frozen=True)

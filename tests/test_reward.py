@@ -111,3 +111,13 @@ def test_max_step_time_caps_a_long_footstep():
     assert rw.terms.steps == pytest.approx(1.6)
     # costs still cover the whole time
     assert rw.terms.mul == pytest.approx(18 * 0.2**2 * 3.6)
+
+
+def test_charge_open_footstep_makes_standing_pay_the_velocity_cost():
+    for charge, expected_vel in ((False, 0.0), (True, 1.3 * 2.0)):
+        rw = PaperReward(RewardConfig(charge_open_footstep=charge), target_speed=1.3, dt=DT)
+        rw.reset(np.array([1.0, 1.0]), np.zeros(2))
+        _walk(rw, [(1, 1)] * 200, vx=0.0)  # stands 2 s, never a new contact
+        rw.finish()
+        assert rw.terms.n_steps == 0 and rw.terms.steps == 0.0
+        assert rw.terms.vel == pytest.approx(expected_vel)  # |sum (0 - 1.3) dt| over the open footstep
