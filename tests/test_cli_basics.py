@@ -32,3 +32,19 @@ def test_library_imports_without_typer():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "ok"
+
+
+def test_every_command_has_help():
+    import click
+    import typer.main
+
+    group = typer.main.get_command(app)
+    names = list(group.commands)
+    assert {"simulate", "replay", "sweep", "compare", "inspect", "export", "report", "demo", "model"} <= set(
+        names
+    )
+    for name in names:
+        result = runner.invoke(app, [name, "--help"])
+        assert result.exit_code == 0, (name, result.output)
+        assert "Usage" in result.stdout
+        assert isinstance(group.commands[name], click.Command)
