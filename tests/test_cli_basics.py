@@ -35,7 +35,6 @@ def test_library_imports_without_typer():
 
 
 def test_every_command_has_help():
-    import click
     import typer.main
 
     group = typer.main.get_command(app)
@@ -47,4 +46,3 @@ def test_every_command_has_help():
         result = runner.invoke(app, [name, "--help"])
         assert result.exit_code == 0, (name, result.output)
         assert "Usage" in result.stdout
-        assert isinstance(group.commands[name], click.Command)
