@@ -224,10 +224,11 @@ def simulate(
     if json_out:
         typer.echo(json.dumps(summary, indent=2))
     elif not quiet:
-        _print_outcome(console, res.reward.get("total", float("nan")), res, output)
+        _print_outcome(console, res, output)
 
 
-def _print_outcome(console: Console, reward: float, res, output: Path) -> None:
+def _print_outcome(console: Console, res, output: Path) -> None:
+    reward = res.reward.get("total", float("nan"))
     state = (
         f"fell after {res.duration:.2f} s ({res.fall_reason})" if res.fell else f"walked {res.duration:.1f} s"
     )
@@ -259,7 +260,7 @@ def replay_cmd(
         summary["output"] = str(output)
         typer.echo(json.dumps(summary, indent=2))
     elif not quiet:
-        _print_outcome(Console(stderr=True), res.reward.get("total", float("nan")), res, output)
+        _print_outcome(Console(stderr=True), res, output)
 
 
 def sweep_cmd(

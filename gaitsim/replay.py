@@ -8,7 +8,6 @@ target speed) make a new scenario from the stored one, so the new file records w
 from __future__ import annotations
 
 import hashlib
-import json
 import warnings
 from pathlib import Path
 
@@ -156,5 +155,5 @@ def solution_summary(res: Results) -> dict:
         "weakness": res.weakness,
         "seed": res.seed,
         "events": {k: len(v) for k, v in res.events.items()},
-        "provenance": json.loads(json.dumps(res.provenance)),
+        "provenance": dict(res.provenance),
     }

@@ -62,8 +62,6 @@ class Episode:
         self.fall_height = float(fall_height)
         self._ty = gm.qpos_adr["pelvis_ty"]
         self._tx = gm.qpos_adr["pelvis_tx"]
-        self._tilt = gm.qpos_adr["pelvis_tilt"]
-        self._vx = gm.qvel_adr["pelvis_tx"]
         self._feet = np.array([_foot_body(gm.model, s) for s in ("r", "l")])
         self.steps_taken = 0
         warn = self.data.warning
@@ -111,21 +109,8 @@ class Episode:
         return self.steps_taken * self.control_dt
 
     @property
-    def pelvis_height(self) -> float:
-        return float(self.data.qpos[self._ty])
-
-    @property
     def forward_position(self) -> float:
         return float(self.data.qpos[self._tx])
-
-    @property
-    def forward_velocity(self) -> float:
-        return float(self.data.qvel[self._vx])
-
-    @property
-    def pelvis_tilt(self) -> float:
-        """OpenSim pelvis_tilt (rad, + posterior)."""
-        return float(self.data.qpos[self._tilt])
 
     def foot_x(self) -> np.ndarray:
         """Forward positions (m) of the right and left foot-body origins (the heels)."""

@@ -79,7 +79,7 @@ def assess_walk(res: Results, criteria: WalkCriteria | None = None) -> WalkAsses
     asym = abs(t_r - t_l) / (0.5 * (t_r + t_l)) if dt_r.size and dt_l.size else np.inf
     in_window = time >= t_from
     speed = float((tx[-1] - tx[in_window][0]) / (t_end - time[in_window][0])) if t_end > t_from else 0.0
-    tilt = res_tilt_deg(res)
+    tilt = tr.clinical_angles()["pelvis_tilt"]  # deg, anterior +
     footsteps = len(res.events.get("foot_strike_r", [])) + len(res.events.get("foot_strike_l", []))
     checks = [
         (not res.fell, f"fell at {res.duration:.2f} s ({res.fall_reason})"),
@@ -108,9 +108,3 @@ def assess_walk(res: Results, criteria: WalkCriteria | None = None) -> WalkAsses
         verdict=failed[0] if failed else "walking",
         passed=not failed,
     )
-
-
-def res_tilt_deg(res: Results) -> np.ndarray:
-    """Pelvis tilt (deg, anterior +) of a recorded walk."""
-    assert res.trajectory is not None
-    return res.trajectory.clinical_angles()["pelvis_tilt"]
