@@ -74,8 +74,16 @@ def _check_output(out: Path) -> None:
         raise ConfigError("output path is a directory", out)
 
 
-def build_scenario(
-    scenario_file: Path | None,
+def build_scenario(scenario_file: Path | None, **overrides) -> Scenario:
+    """The scenario file (or defaults) with command-line overrides applied (see :func:`with_overrides`)."""
+    scenario = with_overrides(load_scenario(scenario_file) if scenario_file else Scenario(), **overrides)
+    if scenario_file is None:
+        scenario = scenario.replace(name=default_name(scenario))
+    return scenario
+
+
+def with_overrides(
+    scenario: Scenario,
     *,
     speed: str | None = None,
     weak: list[str] | None = None,
@@ -86,8 +94,7 @@ def build_scenario(
     init: Path | None = None,
     sets: list[str] | None = None,
 ) -> Scenario:
-    """The scenario file (or defaults) with command-line overrides applied."""
-    scenario = load_scenario(scenario_file) if scenario_file else Scenario()
+    """``scenario`` with the command-line flags that were given applied (``--set`` first, flags win)."""
     over: dict[str, dict] = _parse_set(sets or [])
     if speed is not None:
         over.setdefault("task", {})["target_speed"] = _parse_speed(speed)
@@ -103,10 +110,7 @@ def build_scenario(
         if not init.is_file():
             raise ConfigError("--init solution file not found", init)
         opt["start"] = str(init)
-    scenario = scenario.replace(**{k: v for k, v in over.items() if v})
-    if scenario_file is None:
-        scenario = scenario.replace(name=default_name(scenario))
-    return scenario
+    return scenario.replace(**{k: v for k, v in over.items() if v})
 
 
 def default_name(s: Scenario) -> str:
@@ -298,13 +302,7 @@ def sweep_cmd(
         raise ConfigError(f"--speeds must be comma-separated numbers in m/s, got {speeds!r}") from None
     src = read_results(solution)
     base = load_scenario(scenario_file) if scenario_file else scenario_from_toml(src.scenario_toml)
-    over: dict = {}
-    if generations is not None:
-        over["optimizer"] = {"generations": generations}
-    if duration is not None:
-        over["task"] = {"duration": duration}
-    if over:
-        base = base.replace(**over)
+    base = with_overrides(base, generations=generations, duration=duration)
     if seed_speed is None:
         seed_speed = assess_walk(replay(solution)).speed
     output.mkdir(parents=True, exist_ok=True)
