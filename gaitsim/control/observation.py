@@ -13,18 +13,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-LEG_MUSCLES: tuple[str, ...] = (
-    "iliopsoas",
-    "glut_max",
-    "hamstrings",
-    "rect_fem",
-    "vasti",
-    "bifemsh",
-    "gastroc",
-    "soleus",
-    "tib_ant",
-)
-"""Muscles of one leg in controller output order; outputs are 9 right (``_r``) then 9 left (``_l``)."""
+from gaitsim.model.names import LEG_MUSCLES as _MODEL_LEG_MUSCLES
+
+LEG_MUSCLES: tuple[str, ...] = tuple(muscle for muscle, _ in _MODEL_LEG_MUSCLES)
+"""Muscles of one leg in controller output order = the model's actuator order (one table:
+:data:`gaitsim.model.names.LEG_MUSCLES`); outputs are 9 right (``_r``) then 9 left (``_l``)."""
 
 N_LEG_MUSCLES = len(LEG_MUSCLES)
 N_MUSCLES = 2 * N_LEG_MUSCLES
