@@ -131,13 +131,10 @@ def sagittal_frame(points: dict[str, np.ndarray]) -> MarkerFrame | None:
     travel = pelvis[valid[-1]] - pelvis[valid[0]]
     travel = travel - (travel @ up) * up
     if float(np.linalg.norm(travel)) < 0.2:  # under 20 cm of travel (treadmill): the way the pelvis faces
-        front = _mid(find(points, "asis", "r"), find(points, "asis", "l"))
-        back = _mid(find(points, "psis", "r"), find(points, "psis", "l"))
-        if back is None:
-            back = next((points[k] for k in SACRUM_LABELS if k in points), None)
-        if front is None or back is None:
+        ends = _pelvis_front_back(points)
+        if ends is None:
             return None
-        travel = _finite_mean(front - back)
+        travel = _finite_mean(ends[0] - ends[1])
         travel = travel - (travel @ up) * up
     norm = float(np.linalg.norm(travel))
     if not norm > 0:
@@ -182,14 +179,22 @@ def hip_centres(points: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {"r": origin + px * x + py * y + pz * z, "l": origin + px * x + py * y - pz * z}
 
 
-def _pelvis_tilt(frame: MarkerFrame, points: dict[str, np.ndarray]) -> np.ndarray | None:
+def _pelvis_front_back(points: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray] | None:
+    """Mid-ASIS and mid-PSIS (or the sacrum marker) trajectories, or None when either is missing."""
     front = _mid(find(points, "asis", "r"), find(points, "asis", "l"))
     back = _mid(find(points, "psis", "r"), find(points, "psis", "l"))
     if back is None:
         back = next((points[k] for k in SACRUM_LABELS if k in points), None)
     if front is None or back is None:
         return None
-    v = frame.project(front - back)
+    return front, back
+
+
+def _pelvis_tilt(frame: MarkerFrame, points: dict[str, np.ndarray]) -> np.ndarray | None:
+    ends = _pelvis_front_back(points)
+    if ends is None:
+        return None
+    v = frame.project(ends[0] - ends[1])
     return np.degrees(np.arctan2(-v[:, 1], v[:, 0]))
 
 
