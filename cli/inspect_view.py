@@ -60,6 +60,8 @@ def describe(source: str, *, grf_threshold: float = 20.0) -> list[str]:
     if "columns" in meta:
         lines.append(f"columns ({len(meta['columns'])}): {_short_list(meta['columns'])}")
         lines.append(f"inDegrees: {meta['header'].get('indegrees', 'yes (default)')}")
+        for c in meta.get("conventions", ()):
+            lines.append(f"  {c.coordinate} -> {c.angle} = {c.sign:+.0f} x value ({c.basis})")
     if "angle_source" in meta:
         lines.append(f"joint angles from: {meta['angle_source']}")
     lines.append("angles (deg, clinical: flexion/dorsiflexion/anterior tilt +):")

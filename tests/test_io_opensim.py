@@ -98,3 +98,50 @@ def test_storage_round_trip_keeps_every_value(tmp_path_factory, values):
     back = read_storage(path)
     assert back.labels == labels
     assert np.allclose(back.data[:, 1:], values, rtol=1e-9, atol=1e-12)
+
+
+# Rajagopal-convention files are made by tests/data/opensim/make_rajagopal_files.py from
+# subject01_walk_IK.mot (knee negated, knee_angle_*_beta added); first row read by hand from the
+# original: knee_angle_r -5.1286 (gait10dof18musc, flexion negative) = 5.1286 deg of flexion.
+@pytest.mark.parametrize(
+    ("name", "basis"),
+    [
+        ("rajagopal_walk_IK.mot", "knee_angle_*_beta (Rajagopal 2015 family)"),
+        ("rajagopal_named_IK.mot", "model rajagopal_knee.osim: range"),
+    ],
+)
+def test_knee_flexion_positive_models_are_read_with_their_own_sign(name, basis):
+    trial = read_trial(OPENSIM / name)
+    original = read_trial(OPENSIM / "subject01_walk_IK.mot")
+    assert trial.angles["knee_r"][0] == pytest.approx(5.12860733)
+    assert np.allclose(trial.angles["knee_l"], original.angles["knee_l"])
+    assert trial.angles["knee_r"].max() == pytest.approx(69.4, abs=0.1)
+    knee = next(c for c in trial.meta["conventions"] if c.coordinate == "knee_angle_r")
+    assert knee.sign == 1.0 and basis in knee.basis and not knee.guessed
+    assert trial.meta["warnings"] == []
+
+
+def test_knee_sign_guessed_from_the_values_is_a_warning():
+    trial = read_trial(OPENSIM / "subject01_walk_IK.mot")  # no model named, gait10dof18musc names
+    knee = next(c for c in trial.meta["conventions"] if c.coordinate == "knee_angle_r")
+    assert knee.guessed and knee.sign == -1.0
+    assert any("not stated by a model" in w for w in trial.meta["warnings"])
+
+
+def test_model_that_contradicts_the_values_is_a_warning(tmp_path):
+    st = read_storage(OPENSIM / "subject01_walk_IK.mot")
+    path = tmp_path / "named.mot"
+    write_storage(path, "Coordinates", st.labels, st.data, in_degrees=True, model="Rajagopal2015.osim")
+    trial = read_trial(path)  # the header says Rajagopal (flexion +), the knee runs -68..1 deg
+    assert trial.angles["knee_r"][0] == pytest.approx(-5.12860733)
+    assert any("check that the file belongs to that model" in w for w in trial.meta["warnings"])
+
+
+def test_knee_range_of_the_papers_model_file_means_flexion_negative():
+    from gaitsim.io.opensim import model_hinge_signs
+
+    # gait9dof18musc.osim: knee_angle_r <range>-2.0943951 0.17453293</range>
+    assert model_hinge_signs(Path(__file__).parent / "data" / "models" / "gait9dof18musc.osim") == {
+        "knee_angle_r": -1.0,
+        "knee_angle_l": -1.0,
+    }

@@ -61,7 +61,9 @@ def write_mot(res, path: Path) -> None:
         if name not in ("pelvis_tx", "pelvis_ty"):
             q[:, j] = np.degrees(q[:, j])
     data = np.column_stack([tr.time, q])
-    write_storage(path, "Coordinates", ["time", *COORDINATE_NAMES], data, in_degrees=True)
+    write_storage(
+        path, "Coordinates", ["time", *COORDINATE_NAMES], data, in_degrees=True, model="gait9dof18musc"
+    )
 
 
 def write_excitations(res, path: Path) -> None:

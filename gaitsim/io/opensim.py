@@ -1,17 +1,32 @@
 """OpenSim storage files (.mot / .sto) in and out, with OpenSim signs converted at this boundary.
 
 Reading: header up to ``endheader`` (``inDegrees`` honoured), one tab-separated label row, numbers.
-Recognized columns: coordinates of gait9dof18musc / gait10dof18musc / gait2354 (``pelvis_tilt``,
-``hip_flexion_r``, ``knee_angle_r``, ``ankle_angle_r``, … ; OpenSim knee flexion and anterior pelvis
-tilt are negative, gaitsim's are positive); ground reaction forces ``ground_force_v{x,y,z}`` (right foot)
-and ``1_ground_force_v*`` (left foot) as in OpenSim's example external-loads files, or with
-``r_``/``l_`` in the name; muscle excitations/activations named after the model's muscles.
+Recognized columns: sagittal coordinates (``pelvis_tilt``, ``hip_flexion_r``, ``knee_angle_r``,
+``ankle_angle_r``, …); ground reaction forces ``ground_force_v{x,y,z}`` (right foot) and
+``1_ground_force_v*`` (left foot) as in OpenSim's example external-loads files, or with ``r_``/``l_`` in
+the name; muscle excitations/activations named after the model's muscles.
+
+Sign conventions differ between OpenSim model families, so each coordinate's sign is read from the
+model the file belongs to (:func:`coordinate_conventions`), in this order of evidence:
+
+1. the model file (``.osim``) passed to the reader or named in the header (``model=…``): a hinge's
+   flexion is the larger side of its ``<range>`` (gait9dof18musc knee −120…10°: flexion negative;
+   Rajagopal 2015 knee 0…120°: flexion positive);
+2. a model family named in the header (``model=gait9dof18musc`` as gaitsim's own export writes) or
+   recognized from the coordinate names (``knee_angle_r_beta`` exists only in the Rajagopal 2015
+   family, knee flexion positive);
+3. the values themselves (a knee that runs 0…70° flexes positive, −70…0° negative) — a guess, and the
+   trial's warnings say so.
+
+Pelvis tilt, hip flexion and ankle angle have the same sign in every family known here (anterior tilt
+negative, hip flexion positive, dorsiflexion positive); gaitsim's clinical signs are all positive.
 """
 
 from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
@@ -21,7 +36,7 @@ from gaitsim.atomic import atomic_path
 from gaitsim.errors import InputFileError
 from gaitsim.gaitdata import GaitTrial
 
-#: OpenSim coordinate -> (gaitsim angle key, sign to clinical).
+#: OpenSim coordinate -> (gaitsim angle key, sign to clinical in the gait2392 / gait9dof18musc family).
 COORDINATES: dict[str, tuple[str, float]] = {
     "pelvis_tilt": ("pelvis_tilt", -1.0),
     "hip_flexion_r": ("hip_r", 1.0),
@@ -31,17 +46,139 @@ COORDINATES: dict[str, tuple[str, float]] = {
     "knee_angle_l": ("knee_l", -1.0),
     "ankle_angle_l": ("ankle_l", 1.0),
 }
+#: Coordinates whose flexion direction differs between families (decided per file).
+HINGES = ("knee_angle_r", "knee_angle_l")
+#: Model families: name fragment (lower case) -> knee flexion sign (clinical = sign x OpenSim value).
+FAMILIES: dict[str, tuple[str, float]] = {
+    "gait9dof18musc": ("gait9dof18musc (OpenSim-RL)", -1.0),
+    "gait10dof18musc": ("gait10dof18musc", -1.0),
+    "gait14dof22musc": ("gait14dof22musc (OpenSim-RL)", -1.0),
+    "gait2354": ("gait2354", -1.0),
+    "gait2392": ("gait2392", -1.0),
+    "rajagopal": ("Rajagopal 2015", 1.0),
+    "lai": ("Lai-Arnold / Rajagopal 2015 family", 1.0),
+}
+#: A coordinate only the Rajagopal 2015 family has (its patella/knee coupler).
+RAJAGOPAL_COORDINATES = ("knee_angle_r_beta", "knee_angle_l_beta")
+
+
+@dataclass(frozen=True)
+class Convention:
+    """How one OpenSim coordinate becomes a clinical angle: ``clinical = sign x value`` (deg).
+
+    ``basis`` says where the sign came from; ``guessed`` is True when only the values decided it.
+    """
+
+    coordinate: str
+    angle: str
+    sign: float
+    basis: str
+    guessed: bool = False
+
+
+def model_hinge_signs(model: str | Path) -> dict[str, float]:
+    """Flexion sign of each knee coordinate of an ``.osim`` model, from its ``<range>`` (rad).
+
+    Flexion is the larger excursion of the range: ``-2.09 0.17`` -> -1, ``0 2.09`` -> +1.
+    """
+    model = Path(model)
+    try:
+        text = model.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise InputFileError(f"cannot read the model: {exc.strerror}", model) from None
+    # a regular expression, not an XML parser: OpenSim 3 files use tags such as
+    # <HuntCrossleyForce::ContactParametersSet>, which strict XML parsers reject
+    signs = {}
+    for match in re.finditer(r'<Coordinate\s+name="([^"]+)"\s*>(.*?)</Coordinate>', text, re.DOTALL):
+        name, body = match.groups()
+        found = re.search(r"<range>\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)\s*</range>", body)
+        if name in HINGES and found:
+            low, high = float(found.group(1)), float(found.group(2))
+            signs[name] = 1.0 if high > -low else -1.0
+    return signs
+
+
+def _named_model(st: Storage, folder: Path) -> tuple[Path | None, str | None]:
+    """(model file, family key) named by the header's ``model=`` entry (or a line ending ``.osim``)."""
+    value = st.header.get("model") or next((x for x in st.header_lines if x.lower().endswith(".osim")), "")
+    value = value.strip()
+    if not value:
+        return None, None
+    candidate = Path(value) if Path(value).is_absolute() else folder / value
+    if candidate.suffix.lower() == ".osim" and candidate.is_file():
+        return candidate, None
+    stem = Path(value).stem.lower()
+    family = next((key for key in FAMILIES if key in stem), None)
+    return None, family
+
+
+def coordinate_conventions(
+    st: Storage, *, model: str | Path | None = None, folder: Path = Path(".")
+) -> tuple[list[Convention], list[str]]:
+    """Conventions of the recognized coordinates of ``st`` and warnings (module docstring: evidence order)."""
+    named_file, family = _named_model(st, folder)
+    model_file = Path(model) if model is not None else named_file
+    hinge: dict[str, tuple[float, str, bool]] = {}
+    warnings: list[str] = []
+    if model_file is not None:
+        for name, sign in model_hinge_signs(model_file).items():
+            hinge[name] = (sign, f"model {model_file.name}: range", False)
+    elif family is not None:
+        label, sign = FAMILIES[family]
+        hinge = {name: (sign, f"model named in the header: {label}", False) for name in HINGES}
+    elif any(name in st.labels for name in RAJAGOPAL_COORDINATES):
+        hinge = {
+            name: (1.0, "coordinate names: knee_angle_*_beta (Rajagopal 2015 family)", False)
+            for name in HINGES
+        }
+    to_deg = 1.0 if st.in_degrees else 180.0 / math.pi
+    conventions = []
+    for name, (key, default_sign) in COORDINATES.items():
+        values = st.column(name)
+        if values is None:
+            continue
+        if name not in HINGES:
+            conventions.append(Convention(name, key, default_sign, "same in every OpenSim gait model"))
+            continue
+        low, high = (float(np.percentile(values * to_deg, q)) for q in (5, 95))
+        from_values = 1.0 if high > -low else -1.0
+        span = f"{low:.0f}…{high:.0f}°"
+        if name in hinge:
+            sign, basis, _ = hinge[name]
+            if sign != from_values and max(abs(low), abs(high)) > 20:
+                warnings.append(
+                    f"{name}: {basis} gives knee flexion {'+' if sign > 0 else '−'}, but the values "
+                    f"run {span}; check that the file belongs to that model"
+                )
+            conventions.append(Convention(name, key, sign, basis))
+        else:
+            basis = (
+                f"guessed from the values ({span}): flexion {'positive' if from_values > 0 else 'negative'}"
+            )
+            conventions.append(Convention(name, key, from_values, basis, guessed=True))
+    guessed = [c for c in conventions if c.guessed]
+    if guessed:
+        warnings.append(
+            "knee sign convention not stated by a model (no .osim, no model= header, no family-specific "
+            "coordinate): " + "; ".join(f"{c.coordinate} {c.basis}" for c in guessed)
+        )
+    return conventions, warnings
+
+
 TRANSLATIONS = ("pelvis_tx", "pelvis_ty", "pelvis_tz")
 MAX_HEADER_LINES = 200
 
 
 class Storage:
-    """A parsed storage file: header key/values, column labels, data (N, C)."""
+    """A parsed storage file: header key/values (keys lower case), header lines, labels, data (N, C)."""
 
-    def __init__(self, header: dict[str, str], labels: list[str], data: np.ndarray) -> None:
+    def __init__(
+        self, header: dict[str, str], labels: list[str], data: np.ndarray, header_lines: tuple[str, ...] = ()
+    ) -> None:
         self.header = header
         self.labels = labels
         self.data = data
+        self.header_lines = header_lines
 
     def column(self, name: str) -> np.ndarray | None:
         return self.data[:, self.labels.index(name)] if name in self.labels else None
@@ -100,7 +237,7 @@ def read_storage(path: str | Path) -> Storage:
     if not np.all(np.diff(data[:, 0]) > 0):
         raise InputFileError("time column is not strictly increasing", path)
     expected = header.get("nrows") or header.get("datarows")
-    storage = Storage(header, labels, data)
+    storage = Storage(header, labels, data, tuple(line.strip() for line in lines[:end]))
     if expected and expected.isdigit() and int(expected) != len(rows):
         storage.header["_warning"] = f"header says {expected} rows, file has {len(rows)}"
     return storage
@@ -143,17 +280,18 @@ def muscle_key(name: str) -> tuple[str, str] | None:
     return None
 
 
-def read_opensim(path: str | Path) -> GaitTrial:
-    """Read IK coordinates, GRF and/or muscle excitations from an OpenSim .mot/.sto file."""
+def read_opensim(path: str | Path, *, model: str | Path | None = None) -> GaitTrial:
+    """Read IK coordinates, GRF and/or muscle excitations from an OpenSim .mot/.sto file.
+
+    ``model``: the ``.osim`` the file belongs to, for its coordinates' sign conventions (else the
+    header, the coordinate names or the values decide; see the module docstring).
+    """
     path = Path(path)
     st = read_storage(path)
     time = st.data[:, 0] - st.data[0, 0]
     to_deg = 1.0 if st.in_degrees else 180.0 / math.pi
-    angles = {
-        key: sign * to_deg * st.column(name)
-        for name, (key, sign) in COORDINATES.items()
-        if st.column(name) is not None
-    }
+    conventions, convention_warnings = coordinate_conventions(st, model=model, folder=path.parent)
+    angles = {c.angle: c.sign * to_deg * st.column(c.coordinate) for c in conventions}
     grf = {}
     for side, (fore_aft, vertical) in _grf_columns(st.labels).items():
         grf[side] = np.stack([st.column(fore_aft), st.column(vertical)], axis=1)
@@ -161,15 +299,15 @@ def read_opensim(path: str | Path) -> GaitTrial:
     muscles = [(label, key) for label, key in muscles if key is not None]
     meta = {"header": dict(st.header), "columns": st.labels, "rate_hz": float(1.0 / np.median(np.diff(time)))}
     meta["time_offset_s"] = float(st.data[0, 0])
-    if "_warning" in st.header:
-        meta["warnings"] = [st.header["_warning"]]
+    meta["conventions"] = tuple(conventions)
+    meta["warnings"] = ([st.header["_warning"]] if "_warning" in st.header else []) + convention_warnings
     tx = st.column("pelvis_tx")
     speed = None
     if tx is not None:
         meta["pelvis_x"] = tx
         speed = float(abs(np.polyfit(time, tx, 1)[0]))
     if not angles and not grf and not muscles:
-        meta.setdefault("warnings", []).append(
+        meta["warnings"].append(
             "no recognized columns (sagittal coordinates, ground_force_v*, muscles): nothing to analyse"
         )
     return GaitTrial(
@@ -187,9 +325,19 @@ def read_opensim(path: str | Path) -> GaitTrial:
 
 
 def write_storage(
-    path: str | Path, name: str, labels: list[str], data: np.ndarray, *, in_degrees: bool
+    path: str | Path,
+    name: str,
+    labels: list[str],
+    data: np.ndarray,
+    *,
+    in_degrees: bool,
+    model: str | None = None,
 ) -> None:
-    """Write an OpenSim storage file (version 1 header, tab-separated) atomically."""
+    """Write an OpenSim storage file (version 1 header, tab-separated) atomically.
+
+    ``model`` (e.g. ``"gait9dof18musc"``) goes into the header as ``model=…`` so a reader knows the
+    coordinates' sign conventions.
+    """
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] != len(labels):
         raise ValueError(f"data shape {data.shape} does not match {len(labels)} labels")
@@ -199,6 +347,7 @@ def write_storage(
         f"nRows={data.shape[0]}",
         f"nColumns={data.shape[1]}",
         f"inDegrees={'yes' if in_degrees else 'no'}",
+        *([f"model={model}"] if model else []),
         "endheader",
         "\t".join(labels),
     ]
