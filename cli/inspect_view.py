@@ -80,9 +80,16 @@ def describe(source: str, *, grf_threshold: float = 20.0) -> list[str]:
     mass = f"{trial.body_mass:.1f} kg" if trial.body_mass else "unknown"
     height = f"{trial.height:.3f} m" if trial.height else "unknown"
     lines.append(f"body mass: {mass}; height: {height}")
+    if meta.get("subject_sources"):
+        lines.append(f"  subject data from: {', '.join(meta['subject_sources'])}")
     speed = f"{trial.speed:.3f} m/s" if trial.speed else "unknown"
     lines.append(f"mean speed: {speed}")
-    lines.append("events stored in the file (s):" + ("" if trial.events else " none"))
+    vocabulary = ", ".join(meta.get("event_vocabulary", ()))
+    lines.append(
+        "events stored in the file (s):"
+        + (f" labels read as {vocabulary}" if vocabulary else "")
+        + ("" if trial.events else " none")
+    )
     for key, times in trial.events.items():
         lines.append(f"  {key:<14} {_times(times)}")
     cycles = gait_cycles(trial, grf_threshold=grf_threshold)

@@ -59,10 +59,11 @@ def test_numbered_and_prefixed_event_labels_are_recognized():
             "TIMES": {"value": np.array([[0.0, 0.0, 1.0, 0.0], [0.5, 1.1, 0.6, 0.9]])},
         }
     }
-    events, warnings = read_events(params, first_frame=0, rate=100.0, duration=70.0)
+    events, warnings, vocabularies = read_events(params, first_frame=0, rate=100.0, duration=70.0)
     assert np.allclose(events["foot_strike_r"], [0.5, 60.6])  # 1 min 0.6 s
     assert np.allclose(events["foot_off_r"], [1.1])
     assert warnings == []
+    assert vocabularies == ("Vicon Nexus (Foot Strike/Foot Off + context)",)
     assert strip_prefix("Matt:RKneeAngles") == "RKneeAngles"
 
 
@@ -216,3 +217,86 @@ def test_event_times_flat_or_2xn_give_the_same_trial_clock(events, first_frame):
             if label.lower().replace(" ", "_") == kind and context[0].lower() == side
         )
         assert np.allclose(times, expected, atol=1e-9)
+
+
+# Vendor-convention files made by tests/data/c3d/make_vendor_files.py from PiG_Motion-FlatFoot-Full.c3d
+# (events: original EVENT:TIMES minus its first frame 1.47 s; right strikes 1.53 2.54 3.57 4.59 s).
+RIGHT_STRIKES = np.array([1.53, 2.54, 3.57, 4.59]) - 1.47
+LEFT_OFFS = np.array([2.65, 3.66]) - 1.47
+
+
+@pytest.mark.parametrize(
+    ("name", "vocabulary"),
+    [
+        ("qualisys_events.c3d", "Visual3D/Qualisys (RHS/LHS/RTO/LTO)"),
+        ("davis_bts.c3d", "side_code (R_FS/L_FO)"),
+    ],
+)
+def test_other_vendors_event_vocabularies_are_read_and_named(name, vocabulary):
+    trial = read_trial(C3D / name)
+    assert np.allclose(trial.events["foot_strike_r"], RIGHT_STRIKES, atol=1e-6)
+    assert np.allclose(trial.events["foot_off_l"], LEFT_OFFS, atol=1e-6)
+    assert sum(len(v) for v in trial.events.values()) == 12
+    assert trial.meta["event_vocabulary"] == (vocabulary,)
+
+
+@pytest.mark.parametrize(
+    ("label", "context", "expected"),
+    [
+        ("RHS", "", ("foot_strike", "r")),
+        ("LTO", "", ("foot_off", "l")),
+        ("RFS", "", ("foot_strike", "r")),
+        ("Left_FO", "", ("foot_off", "l")),
+        ("FS_R", "", ("foot_strike", "r")),
+        ("Toe Off", "Left", ("foot_off", "l")),
+        ("Foot Strike", "", None),  # a Vicon label without its side is not guessed
+        ("Event", "General", None),
+        ("RHEE", "", None),
+    ],
+)
+def test_event_label_vocabularies(label, context, expected):
+    from gaitsim.io.c3d import event_kind
+
+    found = event_kind(label, context)
+    assert (found[:2] if found else None) == expected
+
+
+def test_unknown_event_labels_are_named_in_a_warning():
+    params = {"EVENT": {"LABELS": {"value": ["Start", "Stop"]}, "TIMES": {"value": np.array([0.1, 0.9])}}}
+    events, warnings, _ = read_events(params, first_frame=0, rate=100.0, duration=1.0)
+    assert events == {}
+    assert "2 stored event(s)" in warnings[0] and "Start, Stop" in warnings[0]
+
+
+def test_subject_mass_and_height_from_the_subject_group_of_a_real_file():
+    trial = read_trial(C3D / "Eb015pi.c3d")  # SUBJECT:WEIGHT 82.7, SUBJECT:HEIGHT 1.63 (read by hand)
+    assert trial.body_mass == pytest.approx(82.7, abs=1e-4)
+    assert trial.height == pytest.approx(1.63, abs=1e-6)
+    assert trial.meta["subject_sources"][0] == "SUBJECT:WEIGHT (kg)"
+
+
+@pytest.mark.parametrize("name", ["qualisys_events.c3d", "davis_bts.c3d"])
+def test_subject_data_from_labels_values_pairs_and_bare_parameters(name):
+    trial = read_trial(C3D / name)  # Weight 47.5 kg; Height 150.5 cm (with UNITS) or 1505 (no unit)
+    assert trial.body_mass == pytest.approx(47.5)
+    assert trial.height == pytest.approx(1.505)
+    guessed = [w for w in trial.meta["warnings"] if "no unit stored" in w]
+    assert len(guessed) == (1 if name == "davis_bts.c3d" else 0)
+
+
+def test_davis_markers_give_the_same_angles_as_the_original_plug_in_gait_outputs(pig):
+    davis = read_trial(C3D / "davis_bts.c3d")
+    assert davis.meta["marker_set"] == "Davis (BTS)"
+    assert davis.meta["angle_source"] == "markers (Davis (BTS))"
+    for key in ("knee_r", "knee_l", "hip_r", "pelvis_tilt"):
+        a, b = davis.angles[key], pig.angles[key]
+        good = np.isfinite(a) & np.isfinite(b)
+        assert np.corrcoef(a[good], b[good])[0, 1] >= 0.95, key
+        assert abs(np.mean(a[good] - b[good])) < 5.0, key
+
+
+def test_unrecognized_marker_set_lists_the_labels_seen_and_the_known_sets():
+    trial = read_trial(C3D / "Eb015pi.c3d")  # technical clusters PV1-PV3, RTH1, RSK1, ...
+    message = next(w for w in trial.meta["warnings"] if w.startswith("marker set not recognized"))
+    assert "PV1" in message and "RTH1" in message
+    assert "Plug-in Gait (RASI" in message and "Davis (BTS) (r asis" in message

@@ -5,7 +5,10 @@ Two marker sets are recognized (labels after any ``Subject:`` prefix is removed)
 * Plug-in Gait: ``{L,R}ASI``, ``{L,R}PSI`` or ``SACR``/``VSAC``, ``{L,R}KNE``, ``{L,R}ANK``,
   ``{L,R}HEE``, ``{L,R}TOE``;
 * ISB terminology with ``L_``/``R_`` prefixes: ``IAS``, ``IPS``, ``FTC``, ``FLE``, ``FME``, ``FAL``,
-  ``TAM``, ``FCC``, ``FM1``, ``FM2``, ``FM5``.
+  ``TAM``, ``FCC``, ``FM1``, ``FM2``, ``FM5``;
+* Davis protocol (Davis et al. 1991, as BTS labels it): ``r asis``, ``l asis``, ``sacrum``,
+  ``r knee 1`` (lateral femoral epicondyle), ``r mall`` (lateral malleolus), ``r heel``, ``r met``
+  (5th metatarsal head, used as the toe); the wand markers ``r bar 1/2`` are not needed in 2-D.
 
 Method (documented in docs/io.md): the vertical axis is the lab axis along which the pelvis stands
 highest above the feet; the progression direction is the horizontal direction of the pelvis' net
@@ -28,21 +31,27 @@ import numpy as np
 
 SIDE_PREFIXES = {"r": ("R", "R_"), "l": ("L", "L_")}
 
-#: Landmark -> candidate labels per side (first found wins); "{s}" is the side letter L/R.
+#: Landmark -> candidate labels per side (first found wins); "{s}" is the side letter L/R, "{sl}" l/r.
 SIDED_LANDMARKS: dict[str, tuple[str, ...]] = {
-    "asis": ("{s}ASI", "{s}_IAS"),
+    "asis": ("{s}ASI", "{s}_IAS", "{sl} asis"),
     "psis": ("{s}PSI", "{s}_IPS"),
-    "knee_lat": ("{s}KNE", "{s}_FLE"),
+    "knee_lat": ("{s}KNE", "{s}_FLE", "{sl} knee 1"),
     "knee_med": ("{s}KNEin", "{s}_FME", "{s}MKNE"),
-    "ankle_lat": ("{s}ANK", "{s}_FAL"),
+    "ankle_lat": ("{s}ANK", "{s}_FAL", "{sl} mall"),
     "ankle_med": ("{s}ANKin", "{s}_TAM", "{s}MMAL"),
-    "heel": ("{s}HEE", "{s}_FCC"),
-    "toe": ("{s}TOE", "{s}_FM2"),
+    "heel": ("{s}HEE", "{s}_FCC", "{sl} heel"),
+    "toe": ("{s}TOE", "{s}_FM2", "{sl} met"),
     "toe_1": ("{s}_FM1",),
     "toe_5": ("{s}_FM5",),
     "trochanter": ("{s}_FTC", "{s}GTR"),
 }
-SACRUM_LABELS = ("SACR", "VSAC", "SACRUM")
+SACRUM_LABELS = ("SACR", "VSAC", "SACRUM", "sacrum")
+#: Marker sets gaitsim recognizes: name -> (pelvis label, knee label) that identify it (right side).
+MARKER_SETS: dict[str, tuple[str, str]] = {
+    "Plug-in Gait": ("RASI", "RKNE"),
+    "ISB": ("R_IAS", "R_FLE"),
+    "Davis (BTS)": ("r asis", "r knee 1"),
+}
 
 
 @dataclass
@@ -61,7 +70,7 @@ def find(points: dict[str, np.ndarray], landmark: str, side: str) -> np.ndarray 
     """Trajectory (T, 3) of a sided landmark, or None when no candidate label is present."""
     letter = side.upper()
     for pattern in SIDED_LANDMARKS[landmark]:
-        p = points.get(pattern.format(s=letter))
+        p = points.get(pattern.format(s=letter, sl=letter.lower()))
         if p is not None and np.isfinite(p).any():
             return p
     return None
@@ -248,9 +257,21 @@ def marker_angles(points: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
 
 
 def recognized_marker_set(points: dict[str, np.ndarray]) -> str | None:
-    """ "Plug-in Gait", "ISB" or None, from the pelvis and knee labels present."""
-    if any(k in points for k in ("RASI", "LASI")) and any(k in points for k in ("RKNE", "LKNE")):
-        return "Plug-in Gait"
-    if any(k in points for k in ("R_IAS", "L_IAS")) and any(k in points for k in ("R_FLE", "L_FLE")):
-        return "ISB"
+    """The name of the :data:`MARKER_SETS` entry whose pelvis and knee labels (either side) are present."""
+    for name, (pelvis, knee) in MARKER_SETS.items():
+        left_pelvis, left_knee = (_left_label(x) for x in (pelvis, knee))
+        if (pelvis in points or left_pelvis in points) and (knee in points or left_knee in points):
+            return name
     return None
+
+
+def _left_label(right: str) -> str:
+    return "l" + right[1:] if right.startswith("r") else "L" + right[1:]
+
+
+def unrecognized_set_message(points: dict[str, np.ndarray]) -> str:
+    """One line for a trial whose labels match no known marker set: what was seen, what is known."""
+    seen = sorted(points)
+    shown = ", ".join(seen[:40]) + (f", … (+{len(seen) - 40})" if len(seen) > 40 else "")
+    known = "; ".join(f"{name} ({pelvis}, {knee}, …)" for name, (pelvis, knee) in MARKER_SETS.items())
+    return f"marker set not recognized: labels seen {shown}; gaitsim knows {known}"
