@@ -59,8 +59,8 @@ def gaitsim_wall_per_sim_second(
 ) -> tuple[float, float]:
     """(wall s per simulated s, simulated s survived) of a controlled walk, best of ``repeats``."""
     from gaitsim.results import read_results
-    from gaitsim.rollout import model_for, run_episode
     from gaitsim.scenario import scenario_from_toml
+    from gaitsim.simulation.rollout import model_for, run_episode
 
     src = read_results(solution)
     scenario = scenario_from_toml(src.scenario_toml)

@@ -22,9 +22,9 @@ from gaitsim.optimize.evaluate import Candidate, evaluate
 from gaitsim.optimize.executors import default_workers, make_executor
 from gaitsim.paths import reference_file
 from gaitsim.results import read_results
-from gaitsim.rollout import model_for, run_episode
 from gaitsim.scenario import scenario_from_toml
-from gaitsim.sim import Episode
+from gaitsim.simulation.episode import Episode
+from gaitsim.simulation.rollout import model_for, run_episode
 
 
 def main() -> None:

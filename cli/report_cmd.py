@@ -53,7 +53,7 @@ def demo(
     ] = False,
 ) -> None:
     """Replay the shipped free-speed solution and write its HTML and PDF report against normative data."""
-    from gaitsim.report.demo import run_demo, run_showcase
+    from gaitsim.demo import run_demo, run_showcase
 
     start = time.perf_counter()
     paths = run_showcase(output, echo=typer.echo) if showcase else run_demo(output, echo=typer.echo)

@@ -22,10 +22,10 @@ from rich.progress import (
 from gaitsim.errors import ConfigError
 from gaitsim.model import parse_weakness
 from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
-from gaitsim.replay import replay, solution_summary
+from gaitsim.optimize.job import optimize_to_results
 from gaitsim.results import write_results
-from gaitsim.runs import optimize_to_results
 from gaitsim.scenario import Scenario, load_scenario
+from gaitsim.simulation.replay import replay, solution_summary
 
 OutOption = Annotated[Path, typer.Option("-o", "--output", help="Results file to write (.h5).")]
 WeakOption = Annotated[
@@ -291,10 +291,10 @@ def sweep_cmd(
     json_out: JsonOption = False,
 ) -> None:
     """Speed sweep as in the paper: optimize each target speed seeded from its neighbour's solution."""
+    from gaitsim.analysis.walk_check import assess_walk
+    from gaitsim.optimize.sweep import plan_sweep, run_sweep
     from gaitsim.results import read_results
     from gaitsim.scenario import scenario_from_toml
-    from gaitsim.sweep import plan_sweep, run_sweep
-    from gaitsim.walk_check import assess_walk
 
     try:
         values = [float(v) for v in speeds.split(",") if v.strip()]

@@ -41,9 +41,9 @@ def run_demo(
     out_dir: str | Path, *, echo: Callable[[str], None] = print, solution: Path | None = None
 ) -> list[Path]:
     """Replay the free-speed solution into ``out_dir`` and write ``report.html`` and ``report.pdf`` there."""
-    from gaitsim.replay import replay_file
     from gaitsim.report import write_built
     from gaitsim.report.content import build_report
+    from gaitsim.simulation.replay import replay_file
 
     out_dir = Path(out_dir)
     solution = solution or free_speed_solution()
@@ -73,8 +73,8 @@ def run_showcase(
     out_dir: str | Path, *, echo: Callable[[str], None] = print, folder: Path | None = None
 ) -> list[Path]:
     """Replay every shipped solution and write one report per figure group (HTML and PDF each)."""
-    from gaitsim.replay import replay_file
     from gaitsim.results import read_results
+    from gaitsim.simulation.replay import replay_file
 
     out_dir = Path(out_dir)
     folder = folder or solutions_dir()

@@ -22,41 +22,13 @@ from gaitsim.atomic import atomic_path
 from gaitsim.errors import InputFileError
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.model.names import COORDINATES
+from gaitsim.simulation.trajectory import Trajectory
 
 SCHEMA_VERSION = 1
 COORDINATE_NAMES: tuple[str, ...] = COORDINATES  #: order of state/qpos columns
+_RAD2DEG = 180.0 / np.pi
 JOINT_KEYS: tuple[str, ...] = ("hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l")
 EVENT_NAMES: tuple[str, ...] = ("foot_strike_r", "foot_off_r", "foot_strike_l", "foot_off_l")
-_RAD2DEG = 180.0 / np.pi
-
-
-@dataclass
-class Trajectory:
-    """Time series recorded at the control interval.
-
-    Shapes: ``time`` (T,) s; ``qpos``/``qvel`` (T, 9) OpenSim coordinates (m, rad; OpenSim signs) in
-    :data:`COORDINATE_NAMES` order; ``grf`` (T, 2, 2) [side right/left, (fore-aft, vertical)] N;
-    ``excitation``/``activation`` (T, 18) in [0, 1]; ``force`` (T, 18) muscle tension, N (>= 0).
-    """
-
-    time: np.ndarray
-    qpos: np.ndarray
-    qvel: np.ndarray
-    grf: np.ndarray
-    excitation: np.ndarray
-    activation: np.ndarray
-    force: np.ndarray
-
-    def clinical_angles(self) -> dict[str, np.ndarray]:
-        """Sagittal angles in degrees with clinical signs (flexion/dorsiflexion/anterior tilt +)."""
-        q = self.qpos * _RAD2DEG
-        i = {n: k for k, n in enumerate(COORDINATE_NAMES)}
-        out = {"pelvis_tilt": -q[:, i["pelvis_tilt"]]}
-        for s in ("r", "l"):
-            out[f"hip_{s}"] = q[:, i[f"hip_flexion_{s}"]]
-            out[f"knee_{s}"] = -q[:, i[f"knee_angle_{s}"]]
-            out[f"ankle_{s}"] = q[:, i[f"ankle_angle_{s}"]]
-        return out
 
 
 @dataclass

@@ -7,9 +7,9 @@ import pytest
 
 from gaitsim.optimize.cmaes import Optimizer, optimize
 from gaitsim.optimize.executors import InlineExecutor, make_executor
+from gaitsim.optimize.job import checkpoint_path, optimize_to_results
 from gaitsim.optimize.space import SearchSpace
 from gaitsim.results import read_results
-from gaitsim.runs import checkpoint_path, optimize_to_results
 from gaitsim.scenario import Scenario
 
 SMOKE = Scenario(name="smoke").replace(
@@ -104,7 +104,7 @@ def test_patience_stops_a_stalled_run_early():
 
 
 def test_reused_simulation_data_gives_bit_identical_episodes():
-    from gaitsim.rollout import model_for, run_episode
+    from gaitsim.simulation.rollout import model_for, run_episode
 
     space = SearchSpace()
     rng = np.random.default_rng(3)
@@ -119,8 +119,8 @@ def test_reused_simulation_data_gives_bit_identical_episodes():
 
 
 def test_numerical_blow_up_is_a_fall_with_a_reason(tmp_path, monkeypatch):
-    from gaitsim.rollout import model_for
-    from gaitsim.sim import Episode
+    from gaitsim.simulation.episode import Episode
+    from gaitsim.simulation.rollout import model_for
 
     monkeypatch.chdir(tmp_path)
     gm = model_for(SMOKE)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitsim.replay import contact_events
+from gaitsim.simulation.replay import contact_events
 
 
 def test_bounces_and_taps_are_not_events():

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from typer.testing import CliRunner
 
-from gaitsim.report import demo
-from gaitsim.report.demo import Replayed, showcase_groups
+from gaitsim import demo
+from gaitsim.demo import Replayed, showcase_groups
 from gaitsim_cli.app import app
 
 runner = CliRunner()

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitsim.reward import PaperReward
 from gaitsim.scenario import RewardConfig
+from gaitsim.simulation.reward import PaperReward
 
 DT = 0.01
 

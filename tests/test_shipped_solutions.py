@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gaitsim.analysis.walk_check import assess_walk
 from gaitsim.paths import reference_file
-from gaitsim.replay import replay
 from gaitsim.results import read_results
-from gaitsim.walk_check import assess_walk
+from gaitsim.simulation.replay import replay
 
 SOLUTIONS = sorted(reference_file("solutions").glob("*.h5"))
 FREE = [p for p in SOLUTIONS if p.name.startswith("free_speed")]

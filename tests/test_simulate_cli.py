@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from gaitsim.replay import replay
 from gaitsim.results import read_results
+from gaitsim.simulation.replay import replay
 from gaitsim_cli.app import app
 
 runner = CliRunner()

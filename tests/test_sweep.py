@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitsim.optimize.job import optimize_to_results
+from gaitsim.optimize.sweep import plan_sweep, run_sweep
 from gaitsim.results import read_results
-from gaitsim.runs import optimize_to_results
 from gaitsim.scenario import Scenario
-from gaitsim.sweep import plan_sweep, run_sweep
 
 
 def test_plan_goes_outward_from_the_seed_speed(tmp_path):

@@ -13,9 +13,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import mujoco
 
+from gaitsim.analysis.walk_check import assess_walk
 from gaitsim.model import build_model
 from gaitsim.results import COORDINATE_NAMES, read_results
-from gaitsim.walk_check import assess_walk
 
 
 def main(path: str, png: str) -> None:

@@ -9,9 +9,9 @@ import sys
 
 import numpy as np
 
+from gaitsim.analysis.walk_check import assess_walk
 from gaitsim.results import read_results
 from gaitsim.scenario import scenario_from_toml
-from gaitsim.walk_check import assess_walk
 
 
 def main(paths: list[str]) -> None:

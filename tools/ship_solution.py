@@ -13,9 +13,9 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from gaitsim.replay import replay
+from gaitsim.analysis.walk_check import assess_walk
 from gaitsim.results import read_results, write_results
-from gaitsim.walk_check import assess_walk
+from gaitsim.simulation.replay import replay
 
 
 def main(src: str, dst: str) -> None:

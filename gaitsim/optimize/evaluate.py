@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitsim.rollout import run_episode
 from gaitsim.scenario import Scenario
+from gaitsim.simulation.rollout import run_episode
 
 
 @dataclass(frozen=True)

@@ -15,10 +15,10 @@ import gaitsim
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
 from gaitsim.optimize.executors import make_executor
-from gaitsim.replay import outcome_to_results
 from gaitsim.results import Results, read_results, write_results
-from gaitsim.rollout import run_episode
 from gaitsim.scenario import Scenario
+from gaitsim.simulation.replay import outcome_to_results
+from gaitsim.simulation.rollout import run_episode
 
 
 def checkpoint_path(out: str | Path) -> Path:

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitsim.control import CONTROL_PARAMS
-from gaitsim.initial_state import INIT_STATE_PARAMS
 from gaitsim.params import ParamTable
+from gaitsim.simulation.initial_state import INIT_STATE_PARAMS
 
 N_CONTROL = len(CONTROL_PARAMS)
 N_INIT = len(INIT_STATE_PARAMS)

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gaitsim.errors import ConfigError
+from gaitsim.optimize.job import checkpoint_path, optimize_to_results
 from gaitsim.results import Results, read_results
-from gaitsim.runs import checkpoint_path, optimize_to_results
 from gaitsim.scenario import Scenario
 
 

@@ -14,8 +14,8 @@ import math
 import mujoco
 import numpy as np
 
-from gaitsim.initial_state import coordinates_from_init_state
 from gaitsim.model import GaitModel
+from gaitsim.simulation.initial_state import coordinates_from_init_state
 
 #: joint speeds beyond this (rad/s or m/s) are a numerical blow-up, not a movement
 _MAX_SPEED = 200.0

@@ -47,7 +47,8 @@ INIT_STATE_PARAMS = ParamTable(
 def coordinates_from_init_state(init: np.ndarray) -> tuple[dict[str, float], dict[str, float]]:
     """12 initial-state values -> (OpenSim coordinate values, coordinate speeds), pelvis_ty excluded.
 
-    ``pelvis_ty`` is left out on purpose: :class:`gaitsim.sim.Episode` sets it so the feet touch the ground.
+    ``pelvis_ty`` is left out on purpose: :class:`gaitsim.simulation.episode.Episode` sets it so the
+    feet touch the ground.
     """
     v = np.asarray(init, dtype=float)
     if v.shape != (len(INIT_STATE_PARAMS),):

@@ -16,8 +16,8 @@ import numpy as np
 from gaitsim.analysis.events import crossings
 from gaitsim.errors import ConfigError, InputFileError
 from gaitsim.results import Results, read_results, write_results
-from gaitsim.rollout import EpisodeOutcome, model_for, run_episode
 from gaitsim.scenario import Scenario, scenario_from_toml
+from gaitsim.simulation.rollout import EpisodeOutcome, model_for, run_episode
 
 
 def contact_events(

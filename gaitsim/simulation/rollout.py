@@ -15,10 +15,10 @@ import numpy as np
 
 from gaitsim.control import ReflexController, SensorAdapter
 from gaitsim.model import COORDINATES, GaitModel, build_model
-from gaitsim.results import Trajectory
-from gaitsim.reward import PaperReward, RewardTerms
 from gaitsim.scenario import Scenario
-from gaitsim.sim import Episode
+from gaitsim.simulation.episode import Episode
+from gaitsim.simulation.reward import PaperReward, RewardTerms
+from gaitsim.simulation.trajectory import Trajectory
 
 
 @functools.lru_cache(maxsize=8)
