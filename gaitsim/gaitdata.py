@@ -17,6 +17,23 @@ from typing import Any
 
 import numpy as np
 
+
+@dataclass(frozen=True)
+class EmgChannels:
+    """Raw EMG as stored: ``samples`` (N, E) in ``units`` per channel, sampled at ``rate_hz`` from t = 0 s
+    of the trial clock; ``labels`` (E,) as in the file (side prefix included)."""
+
+    rate_hz: float
+    labels: tuple[str, ...]
+    units: tuple[str, ...]
+    samples: np.ndarray
+
+    @property
+    def time(self) -> np.ndarray:
+        """(N,) sample times (s) on the trial clock."""
+        return np.arange(self.samples.shape[0]) / self.rate_hz
+
+
 #: Angle keys a trial may carry (any subset).
 ANGLE_KEYS: tuple[str, ...] = (
     "pelvis_tilt",
@@ -52,6 +69,7 @@ class GaitTrial:
     body_mass: float | None = None  # kg
     height: float | None = None  # m
     speed: float | None = None  # m/s, mean forward speed when known
+    emg: EmgChannels | None = None  # raw EMG channels (C3D analogs recognized as EMG)
     meta: dict[str, Any] = field(default_factory=dict)
 
     @property

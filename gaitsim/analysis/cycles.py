@@ -29,7 +29,7 @@ SPATIOTEMPORAL_KEYS: tuple[str, ...] = (
     "double_support_pct",  # % gait cycle
 )
 
-Quantity = Literal["angle", "grf", "excitation"]
+Quantity = Literal["angle", "grf", "excitation", "emg"]
 
 
 @dataclass
@@ -39,11 +39,14 @@ class SideCycles:
     ``summary_sd`` (quantity -> key -> (101,)) is set only for summary sets (normative data): their
     curve dicts then hold a single row, the mean, and ``summary_n`` is the number of subjects.
     ``strikes`` (n_cycles, 2) are the start and end times (s) of each cycle on the trial clock.
+    ``emg``: measured EMG envelopes per model muscle, each normalized to the peak of its mean cycle
+    (:mod:`gaitsim.analysis.emg`); ``excitations`` are simulated (0..1).
     """
 
     angles: dict[str, np.ndarray] = field(default_factory=dict)
     grf: dict[str, np.ndarray] = field(default_factory=dict)
     excitations: dict[str, np.ndarray] = field(default_factory=dict)
+    emg: dict[str, np.ndarray] = field(default_factory=dict)
     toe_off_pct: np.ndarray = field(default_factory=lambda: np.empty(0))
     spatiotemporal: dict[str, float] = field(default_factory=dict)
     strikes: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
@@ -58,7 +61,7 @@ class SideCycles:
         return int(len(self.strikes))
 
     def _table(self, quantity: Quantity) -> dict[str, np.ndarray]:
-        tables = {"angle": self.angles, "grf": self.grf, "excitation": self.excitations}
+        tables = {"angle": self.angles, "grf": self.grf, "excitation": self.excitations, "emg": self.emg}
         if quantity not in tables:
             raise ValueError(f"quantity must be one of {sorted(tables)}, not {quantity!r}")
         return tables[quantity]

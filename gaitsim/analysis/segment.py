@@ -12,9 +12,11 @@ from gaitsim.analysis.cycles import (
     SideCycles,
     normalize_cycle,
 )
+from gaitsim.analysis.emg import emg_cycles
 from gaitsim.analysis.events import SideEvents, align_to_contacts, crossings, side_events
 from gaitsim.analysis.spatiotemporal import spatiotemporal
 from gaitsim.gaitdata import GaitTrial
+from gaitsim.io.emg_labels import EmgMap
 from gaitsim.io.opensim import muscle_key
 
 G = 9.80665
@@ -39,13 +41,16 @@ def _label(source: str) -> str:
     return Path(source).stem if source else "trial"
 
 
-def gait_cycles(trial: GaitTrial, *, grf_threshold: float = 20.0) -> GaitCycles:
+def gait_cycles(
+    trial: GaitTrial, *, grf_threshold: float = 20.0, emg_map: EmgMap | None = None
+) -> GaitCycles:
     """Cut a trial into cycles of each side (foot strike to next ipsilateral foot strike).
 
     Events come from the trial when it has them; else from the per-foot vertical GRF crossing
     ``grf_threshold`` (N); else from the kinematics (:mod:`gaitsim.analysis.events`). GRF is
     normalized over stance (that foot's contact) and divided by body weight (estimated from the GRF
-    itself when the mass is unknown; see ``meta["notes"]``).
+    itself when the mass is unknown; see ``meta["notes"]``). EMG channels become envelopes per model
+    muscle (:mod:`gaitsim.analysis.emg`; ``emg_map`` replaces the shipped label table).
     """
     notes: list[str] = []
     events = {side: side_events(trial, side, grf_threshold) for side in ("r", "l")}
@@ -56,6 +61,11 @@ def gait_cycles(trial: GaitTrial, *, grf_threshold: float = 20.0) -> GaitCycles:
         cycles = _side_cycles(trial, side, events, grf_threshold, body_weight)
         if cycles.n_cycles:
             sides[side] = cycles
+    if trial.emg is not None:
+        by_side, emg_notes = emg_cycles(trial.emg, {s: c.strikes for s, c in sides.items()}, emg_map)
+        for side, rows in by_side.items():
+            sides[side].emg = rows
+        notes += emg_notes
     speeds = [s.spatiotemporal.get("speed", np.nan) for s in sides.values()]
     speeds = [v for v in speeds if np.isfinite(v)]
     speed = float(np.mean(speeds)) if speeds else trial.speed

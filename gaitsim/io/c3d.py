@@ -27,8 +27,9 @@ from typing import Any
 import numpy as np
 
 from gaitsim.errors import InputFileError
-from gaitsim.gaitdata import GaitTrial
+from gaitsim.gaitdata import EmgChannels, GaitTrial
 from gaitsim.io.c3d_check import header_frame_count, load_c3d_guarded
+from gaitsim.io.emg_labels import is_emg_channel
 from gaitsim.io.markers import (
     foot_point,
     marker_angles,
@@ -343,9 +344,13 @@ def read_c3d(path: str | Path) -> GaitTrial:
         speed = _mean_speed(time, meta["pelvis_x"])
     if subject.leg_length_m is not None:
         meta["leg_length_m"] = subject.leg_length_m
+    emg = _emg(c, params)
+    if emg is not None:
+        meta["emg_labels"] = list(emg.labels)
     return GaitTrial(
         source=str(path),
         kind="c3d",
+        emg=emg,
         time=time,
         angles=angles,
         events=events,
@@ -355,6 +360,34 @@ def read_c3d(path: str | Path) -> GaitTrial:
         height=subject.height_m,
         speed=speed,
         meta=meta,
+    )
+
+
+def _emg(c: dict, params: dict) -> EmgChannels | None:
+    """The analog channels that are EMG (label names a muscle, or label/description says EMG), as stored."""
+    analogs = np.asarray(c["data"]["analogs"], dtype=float)
+    if analogs.ndim != 3 or analogs.shape[1] == 0:
+        return None
+    labels = _labels(params, "ANALOG", analogs.shape[1])
+    units = list(_param(params, "ANALOG", "UNITS") or [])
+    descriptions = list(_param(params, "ANALOG", "DESCRIPTIONS") or [])
+    plate_channels = {
+        int(x) - 1 for x in np.asarray(_param(params, "FORCE_PLATFORM", "CHANNEL", []), float).ravel()
+    }
+    picked = [
+        i
+        for i, label in enumerate(labels)
+        if i not in plate_channels
+        and is_emg_channel(label, str(descriptions[i]) if i < len(descriptions) else "")
+    ]
+    if not picked:
+        return None
+    rate = float(np.asarray(_param(params, "ANALOG", "RATE", [0.0])).ravel()[0])
+    return EmgChannels(
+        rate_hz=rate,
+        labels=tuple(labels[i] for i in picked),
+        units=tuple(str(units[i]).strip() if i < len(units) else "" for i in picked),
+        samples=analogs[0, picked, :].T.copy(),
     )
 
 
