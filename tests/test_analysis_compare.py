@@ -117,6 +117,16 @@ def test_normative_curves_are_the_published_values():
     assert free.side("r").spatiotemporal["stance_pct"] == 59.0
 
 
+def test_normative_spatiotemporal_values_come_from_the_published_dimensionless_ones():
+    # Original-Schwartz2008.xls, sheet ANOVA, Free: dimensionless cadence 0.564795, step length 0.759603
+    free = load_cycles("schwartz2008:Free", leg_length=0.8).side("r").spatiotemporal
+    assert free["cadence"] == pytest.approx(60 * 0.564795 * math.sqrt(9.80665 / 0.8), rel=1e-3)  # 118.6
+    assert free["stride_length"] == pytest.approx(2 * 0.759603 * 0.8, rel=1e-3)  # 1.215 m
+    assert free["stride_time"] == pytest.approx(120 / free["cadence"])
+    # speed = stride length / stride time agrees with the class's own dimensionless speed (0.43)
+    assert free["stride_length"] / free["stride_time"] == pytest.approx(free["speed"], rel=0.01)
+
+
 def test_speed_matched_normative_set():
     assert load_cycles("schwartz2008:auto", speed=0.5).label == "Schwartz 2008 VerySlow"
     assert load_cycles("schwartz2008:auto").label == "Schwartz 2008 Free"

@@ -4,6 +4,10 @@ Class rule: the dimensionless speed ``v / sqrt(g L)`` (L = leg length in m; adul
 ``schwartz2008_classes.json``) picks the class whose published dimensionless speed is nearest
 (VerySlow 0.17, Slow 0.29, Free 0.43, Fast 0.56, VeryFast 0.69). The published GRF covers the whole
 gait cycle; here it is re-sampled over stance (0 to the class's foot off) like every other GRF.
+
+Spatiotemporal normal values come from the published class means of dimensionless cadence c* and step
+length s* (Hof 1996 scaling, sheet ANOVA of the original spreadsheet), scaled with the leg length L:
+cadence = 60 c* sqrt(g / L) steps/min, stride length = 2 s* L m, stride time = 120 / cadence s.
 """
 
 from __future__ import annotations
@@ -78,11 +82,12 @@ def normative_cycles(name: str, leg_length: float | None = None) -> GaitCycles:
         sds[quantity][key] = np.interp(where, pct, group["sd"].to_numpy(float))
     length = leg_length or class_table()["default_leg_length_m"]
     speed = info["dimensionless_speed"] * math.sqrt(G * length)
+    cadence = 60.0 * info["dimensionless_cadence"] * math.sqrt(G / length)
     spatio = {
         "speed": speed,
-        "cadence": float("nan"),
-        "stride_length": float("nan"),
-        "stride_time": float("nan"),
+        "cadence": cadence,
+        "stride_length": 2.0 * info["dimensionless_step_length"] * length,
+        "stride_time": 120.0 / cadence,
         "stance_pct": foot_off,
         "double_support_pct": float(info["double_support_pct"]),
     }
