@@ -1,6 +1,8 @@
-"""Smoke-size CMA-ES runs: deterministic, resumable without changing the result, same on Dask."""
+"""Smoke-size CMA-ES runs: deterministic, resumable without changing the result, same on threads and Dask."""
 
 from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -63,17 +65,31 @@ def test_process_pool_matches_inline():
     assert pooled.history["best"] == inline.history["best"]
 
 
-def test_dask_local_cluster_matches_local_processes():
+# Threads share one process (MuJoCo releases the GIL while stepping): every evaluation needs its own
+# data buffer, or candidates stepping at the same time corrupt each other's walks.
+THREADED = SMOKE.replace(task={"duration": 1.5}, optimizer={"popsize": 4, "generations": 2})
+
+
+def test_thread_pool_matches_inline():
+    with ThreadPoolExecutor(4) as ex:
+        threaded = _run(THREADED, ex)
+    inline = _run(THREADED)
+    assert threaded.history["best"] == inline.history["best"]
+    assert threaded.history["mean"] == inline.history["mean"]
+    assert np.array_equal(threaded.best_params, inline.best_params)
+
+
+def test_dask_worker_with_two_threads_matches_inline():
     distributed = pytest.importorskip("distributed")
-    scenario = SMOKE.replace(optimizer={"generations": 2})
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None
     ) as lc:
         with make_executor(scheduler=lc.scheduler_address) as ex:
-            on_dask = _run(scenario, ex)
-    local = _run(scenario)
-    assert on_dask.history["best"] == local.history["best"]
-    assert np.array_equal(on_dask.best_params, local.best_params)
+            on_dask = _run(THREADED, ex)
+    inline = _run(THREADED)
+    assert on_dask.history["best"] == inline.history["best"]
+    assert on_dask.history["mean"] == inline.history["mean"]
+    assert np.array_equal(on_dask.best_params, inline.best_params)
 
 
 def test_random_start_is_uniform_within_bounds():

@@ -8,6 +8,7 @@ reward and hands excitations to MuJoCo; keep anything else out of it.
 from __future__ import annotations
 
 import functools
+import threading
 from dataclasses import dataclass, field
 
 import mujoco
@@ -30,14 +31,28 @@ def _model_key(scenario: Scenario) -> tuple:
     return tuple(sorted(scenario.model.weakness.items())), scenario.model.timestep
 
 
+_build_lock = threading.Lock()  # threads asking for a new model at once get one model, not two
+
+
 def model_for(scenario: Scenario) -> GaitModel:
     """The compiled model of a scenario, built once per process (compilation costs ~0.1 s)."""
-    return _cached_model(*_model_key(scenario))
+    with _build_lock:
+        return _cached_model(*_model_key(scenario))
 
 
-@functools.lru_cache(maxsize=8)
-def _cached_data(weakness: tuple[tuple[str, float], ...], timestep: float) -> mujoco.MjData:
-    return mujoco.MjData(_cached_model(weakness, timestep).model)
+_per_thread = threading.local()
+
+
+def _thread_data(gm: GaitModel) -> mujoco.MjData:
+    """This thread's reusable MjData for ``gm`` (allocating one costs ~1 ms): the model is shared
+    read-only, a data buffer never is (two threads stepping one MjData corrupt each other's walks)."""
+    buffers: dict[int, tuple[GaitModel, mujoco.MjData]] = _per_thread.__dict__.setdefault("data", {})
+    held = buffers.get(id(gm))
+    if held is None or held[0] is not gm:
+        if len(buffers) >= 8:
+            buffers.clear()
+        held = buffers[id(gm)] = (gm, mujoco.MjData(gm.model))
+    return held[1]
 
 
 @dataclass
@@ -114,9 +129,8 @@ def run_episode(
     ``duration`` overrides the scenario's horizon (s). Deterministic: the same inputs give the same
     outcome bit for bit.
     """
-    # The process-wide model comes with one reusable MjData (Episode.reset clears it completely).
-    data = None if gm is not None else _cached_data(*_model_key(scenario))
-    gm = gm or model_for(scenario)
+    # The process-wide model comes with one reusable MjData per thread (Episode.reset clears it).
+    data = None if gm is not None else _thread_data(gm := model_for(scenario))
     task = scenario.task
     horizon = task.duration if duration is None else float(duration)
     ep = Episode(gm, control_dt=task.control_dt, fall_height=task.fall_height, data=data)
