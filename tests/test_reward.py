@@ -52,14 +52,84 @@ def test_one_footstep_terms_by_hand():
     assert rw.total(free_speed=True) == pytest.approx(expected + 60 * 0.15)
 
 
-def test_weighted_components_sum_exactly_to_total():
-    rw = PaperReward(RewardConfig(w_steps=3.0, w_pel=7.0), target_speed=1.0, dt=DT)
-    rw.reset(np.array([0.0, 0.0]), np.zeros(2))
-    pattern = ([(1, 0)] * 30 + [(0, 1)] * 30) * 4
-    _walk(rw, pattern, vx=1.2, tilt=-0.05)
-    w = rw.terms.weighted(rw.cfg, free_speed=False)
-    assert sum(w.values()) == pytest.approx(rw.total(free_speed=False), abs=1e-12)
-    assert rw.terms.n_steps == 8  # every alternation is a new contact
+def _eq1_from_trajectory(scenario, tr, body_weight, heel_x):
+    """Eq. (1) with the scenario's footstep rules, recomputed from a recorded walk alone.
+
+    The reward at control step k (k >= 1) sees the state after it and the excitation held during it,
+    i.e. the one recorded at step k - 1. A footstep runs between two counted landings: a load rising
+    above the contact threshold, by the other foot than the last counted one, landing at least
+    ``min_step_length`` ahead of the other foot.
+    """
+    cfg, v_tgt = scenario.reward, scenario.task.target_speed
+    dt = scenario.task.control_dt
+    v = tr.qvel[1:, 0]  # pelvis_tx rate, m/s
+    tilt = tr.qpos[1:, 2]  # pelvis_tilt, rad (only its square enters)
+    e2 = (tr.excitation[:-1] ** 2).sum(axis=1)
+    loaded = tr.grf[:, :, 1] / body_weight > cfg.contact_threshold  # (T, 2)
+    landings = [
+        (k, side)
+        for k in range(1, len(tr.time))
+        for side in (0, 1)
+        if loaded[k, side] and not loaded[k - 1, side]
+    ]
+    counted, last = [], -1
+    for k, side in landings:
+        if side == last or heel_x[k, side] - heel_x[k, 1 - side] < cfg.min_step_length:
+            continue
+        counted.append(k)
+        last = side
+    terms = {"alive": cfg.alive * (len(tr.time) - 1), "steps": 0.0, "vel": 0.0, "pel": 0.0, "mul": 0.0}
+    start = 0  # index into the per-step arrays (step k is row k - 1)
+    for k in counted:
+        rows = slice(start, k)
+        terms["steps"] += min((k - start) * dt, cfg.max_step_time)
+        terms["vel"] += abs(((v[rows] - v_tgt) * dt).sum())
+        terms["pel"] += (tilt[rows] ** 2 * dt).sum()
+        terms["mul"] += (e2[rows] * dt).sum()
+        start = k
+    return terms, len(counted)
+
+
+def test_reward_terms_recomputed_from_the_recorded_walk():
+    """Every Eq. (1) term of a real walk, from its trajectory (pelvis speed, tilt, excitations, loads)."""
+    import mujoco
+
+    from gaitsim.model import COORDINATES
+    from gaitsim.paths import reference_file
+    from gaitsim.results import read_results
+    from gaitsim.scenario import scenario_from_toml
+    from gaitsim.simulation.rollout import model_for, run_episode
+
+    sol = read_results(reference_file("solutions") / "free_speed.h5")
+    # a target speed (the walk is the same, J_vel now counts) and the shipped footstep rules
+    sc = scenario_from_toml(sol.scenario_toml).replace(task={"duration": 4.0, "target_speed": 1.2})
+    out = run_episode(sc, sol.params, sol.init_state, record=True)
+    tr = out.trajectory
+    assert not out.fell
+    gm = model_for(sc)
+    # heel (foot-body origin) positions from the recorded coordinates, by the model's kinematics
+    data = mujoco.MjData(gm.model)
+    feet = [mujoco.mj_name2id(gm.model, mujoco.mjtObj.mjOBJ_BODY, f"foot_{s}") for s in ("r", "l")]
+    heel_x = np.zeros((len(tr.time), 2))
+    adr = [gm.qpos_adr[c] for c in COORDINATES]
+    for k, q in enumerate(tr.qpos):
+        data.qpos[adr] = q
+        mujoco.mj_kinematics(gm.model, data)
+        heel_x[k] = data.xpos[feet, 0]
+    expected, n_steps = _eq1_from_trajectory(sc, tr, gm.body_weight, heel_x)
+    assert n_steps >= 4  # a walk, so the footstep rules are exercised
+    assert out.terms.n_steps == n_steps
+    for name, value in expected.items():
+        assert getattr(out.terms, name) == pytest.approx(value, rel=1e-9, abs=1e-12), name
+    cfg = sc.reward
+    total = (
+        expected["alive"]
+        + cfg.w_steps * expected["steps"]
+        - cfg.w_vel * expected["vel"]
+        - cfg.w_pel * expected["pel"]
+        - cfg.w_mul * expected["mul"]
+    )
+    assert out.reward == pytest.approx(total, rel=1e-9)
 
 
 def test_min_step_length_is_the_distance_to_the_other_foot():
