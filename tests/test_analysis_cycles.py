@@ -213,3 +213,28 @@ def test_events_found_without_the_stored_ones_match_them(name):
         for t in stored[f"foot_strike_{side}"]:
             if found.min() - 0.1 < t < found.max() + 0.1:
                 assert np.min(np.abs(found - t)) < 0.03, (side, t)
+
+
+def test_stride_rule_drops_a_spurious_short_stride_and_the_strides_of_a_fall():
+    from gaitsim.analysis.plausibility import keep_strides
+
+    strikes = np.array([0.0, 1.9, 3.8, 4.29, 6.2, 8.1, 10.0])  # one 0.49 s and one 1.91 s "stride"
+    pairs = np.stack([strikes[:-1], strikes[1:]], axis=1)
+    kept, left_out = keep_strides(pairs)
+    assert left_out == 1 and not np.any(np.isclose(kept[:, 1] - kept[:, 0], 0.49))
+    # fell at 10.5 s: strides ending after 10.5 - 1.9 s are the fall's
+    kept, left_out = keep_strides(pairs, fall_at=10.5)
+    assert kept[-1, 1] == pytest.approx(8.1) and left_out == 2
+
+
+def test_implausible_means_and_a_fall_are_warnings():
+    from gaitsim.analysis.cycles import SideCycles
+    from gaitsim.analysis.plausibility import plausibility_warnings
+
+    side = SideCycles(strikes=np.array([[0.0, 0.22], [0.22, 0.44]]))
+    side.spatiotemporal = {"cadence": 545.0, "stance_pct": 99.0, "speed": 1.0}
+    warnings = plausibility_warnings("walk", {"r": side}, fell=True, fall_reason="pelvis below 0.60 m")
+    assert any("fall (pelvis below 0.60 m)" in w for w in warnings)
+    assert any("cadence 545 steps/min is outside" in w for w in warnings)
+    assert any("stance pct 99" in w for w in warnings)
+    assert not any("speed" in w for w in warnings)

@@ -14,25 +14,22 @@ from gaitsim.analysis.cycles import (
 )
 from gaitsim.analysis.emg import emg_cycles
 from gaitsim.analysis.events import SideEvents, align_to_contacts, crossings, side_events
+from gaitsim.analysis.plausibility import keep_strides, plausibility_warnings
 from gaitsim.analysis.spatiotemporal import spatiotemporal
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.io.emg_labels import EmgMap
 from gaitsim.io.opensim import muscle_key
 
 G = 9.80665
-#: A stride longer than this multiple of the median stride spans a gap in the events: not a cycle.
-MAX_STRIDE_RATIO = 1.6
 
 
-def strides(strikes: np.ndarray) -> np.ndarray:
-    """(n, 2) consecutive strike pairs, without those that bridge a gap in the events."""
+def strides(strikes: np.ndarray, *, fall_at: float | None = None) -> np.ndarray:
+    """(n, 2) consecutive strike pairs kept by the stride rule (:mod:`gaitsim.analysis.plausibility`)."""
     strikes = np.sort(np.asarray(strikes, dtype=float))
     if strikes.size < 2:
         return np.empty((0, 2))
     pairs = np.stack([strikes[:-1], strikes[1:]], axis=1)
-    durations = pairs[:, 1] - pairs[:, 0]
-    keep = (durations > 0.2) & (durations <= MAX_STRIDE_RATIO * np.median(durations))
-    return pairs[keep]
+    return keep_strides(pairs, fall_at=fall_at)[0]
 
 
 def _label(source: str) -> str:
@@ -57,8 +54,10 @@ def gait_cycles(
     events = align_to_contacts(trial, events, grf_threshold)
     body_weight = trial.body_weight or _estimate_body_weight(trial, events, grf_threshold, notes)
     sides = {}
+    fell = bool(trial.meta.get("fell"))
+    fall_at = float(trial.time[-1]) if fell and trial.time.size else None
     for side in ("r", "l"):
-        cycles = _side_cycles(trial, side, events, grf_threshold, body_weight)
+        cycles = _side_cycles(trial, side, events, grf_threshold, body_weight, fall_at)
         if cycles.n_cycles:
             sides[side] = cycles
     if trial.emg is not None:
@@ -77,17 +76,32 @@ def gait_cycles(
         "body_weight_n": body_weight,
         "grf_threshold_n": grf_threshold,
         "notes": notes + list(trial.meta.get("warnings", [])),
+        "warnings": plausibility_warnings(
+            _label(trial.source), sides, fell=fell, fall_reason=str(trial.meta.get("fall_reason", ""))
+        ),
     }
+    for side, e in events.items():
+        left_out = max(len(e.strikes) - 1, 0) - (sides[side].n_cycles if side in sides else 0)
+        if left_out > 0:
+            meta["notes"].append(
+                f"{side.upper()}: {left_out} of {len(e.strikes) - 1} strides left out (stride rule: "
+                "0.6–1.6 x the median stride; a fall's last stride; or a gap in the data)"
+            )
     return GaitCycles(
         source=trial.source, label=_label(trial.source), kind=trial.kind, speed=speed, sides=sides, meta=meta
     )
 
 
 def _side_cycles(
-    trial: GaitTrial, side: str, events: dict[str, SideEvents], threshold: float, body_weight: float | None
+    trial: GaitTrial,
+    side: str,
+    events: dict[str, SideEvents],
+    threshold: float,
+    body_weight: float | None,
+    fall_at: float | None = None,
 ) -> SideCycles:
     ev = events[side]
-    pairs = strides(ev.strikes)
+    pairs = strides(ev.strikes, fall_at=fall_at)
     angles: dict[str, list[np.ndarray]] = {}
     for name in ANGLE_NAMES:
         key = name if name == "pelvis_tilt" else f"{name}_{side}"
