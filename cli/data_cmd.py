@@ -38,6 +38,7 @@ def compare(
 ) -> None:
     """Compare A against reference B per joint: Pearson R, RMSE (deg), RMSE in SD units, lag, CMC."""
     from gaitsim.analysis import compare_cycles, load_cycles
+    from gaitsim.analysis.cycles import SPATIOTEMPORAL_UNITS
     from gaitsim.analysis.sources import is_normative, parse_side
     from gaitsim.atomic import atomic_path
 
@@ -56,6 +57,8 @@ def compare(
         for note in cycles.meta.get("notes", []):
             typer.echo(f"gaitsim: warning: {cycles.source}: {note}", err=True)
     result = compare_cycles(cycles_a, cycles_b, side=which)
+    for warning in result.warnings:
+        typer.echo(f"gaitsim: warning: {warning}", err=True)
     table = result.to_frame()
     if output is not None:
         with atomic_path(output) as tmp:
@@ -73,8 +76,19 @@ def compare(
             f"{row.side.upper():<5}{row.curve:<14}{_fmt(row.r):>7}{_fmt(row.rmse, 2):>9}"
             f"{_fmt(row.rmse_sd, 2):>9}{_fmt(row.lag, 0):>6}{_fmt(row.r_at_lag):>7}{_fmt(row.cmc):>7}"
         )
-    for note in result.notes:
-        typer.echo(f"note: {note}")
+    for side, values in result.spatiotemporal.items():
+        typer.echo(f"spatiotemporal {side.upper()} (A / B):")
+        for key, (va, vb) in values.items():
+            typer.echo(f"  {key:<20}{_fmt(va, 3):>9} /{_fmt(vb, 3):>9} {SPATIOTEMPORAL_UNITS[key]}")
+    for side, muscles in result.emg.items():
+        typer.echo(f"EMG {side.upper()}: on/off agreement with normal windows (%), R envelope vs excitation")
+        for muscle, m in muscles.items():
+            typer.echo(
+                f"  {muscle:<6}{_fmt(m.on_off_agreement_pct, 0):>6}{_fmt(m.r_excitation):>8}"
+                f"  ({m.n_cycles} cycles of EMG in {m.emg_source})"
+            )
+    for warning in result.warnings:
+        typer.echo(f"WARNING: {warning}")
     if output is not None:
         typer.echo(f"wrote {output}")
 

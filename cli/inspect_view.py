@@ -6,14 +6,7 @@ import math
 
 import numpy as np
 
-SPATIOTEMPORAL_UNITS = {
-    "speed": "m/s",
-    "cadence": "steps/min",
-    "stride_length": "m",
-    "stride_time": "s",
-    "stance_pct": "% cycle",
-    "double_support_pct": "% cycle",
-}
+from gaitsim.analysis.cycles import SPATIOTEMPORAL_UNITS
 
 
 def _times(values) -> str:
@@ -77,6 +70,13 @@ def describe(source: str, *, grf_threshold: float = 20.0) -> list[str]:
         lines.append(f"GRF {side} (N, vertical): max {good.max():.0f}, {good.size} samples with a plate")
     if trial.excitation_names:
         lines.append(f"excitations: {_short_list(list(trial.excitation_names))}")
+    if trial.emg is not None:
+        from gaitsim.io.emg_labels import parse_emg_label
+
+        mapped = [
+            f"{x.label} -> {x.muscle or 'no model muscle'}" for x in map(parse_emg_label, trial.emg.labels)
+        ]
+        lines.append(f"EMG channels ({len(mapped)}) at {trial.emg.rate_hz:.0f} Hz: {_short_list(mapped)}")
     mass = f"{trial.body_mass:.1f} kg" if trial.body_mass else "unknown"
     height = f"{trial.height:.3f} m" if trial.height else "unknown"
     lines.append(f"body mass: {mass}; height: {height}")
@@ -111,9 +111,14 @@ def _cycle_lines(cycles) -> list[str]:
             lines.append("  cycles (s): " + "; ".join(f"{a:.3f}-{b:.3f}" for a, b in sc.strikes))
         curves = [
             f"{q}:{k}"
-            for q, table in (("angle", sc.angles), ("grf", sc.grf), ("emg", sc.excitations))
+            for q, table in (
+                ("angle", sc.angles),
+                ("grf", sc.grf),
+                ("excitation", sc.excitations),
+                ("emg", sc.emg),
+            )
             for k in table
-            if sc.has({"emg": "excitation"}.get(q, q), k)
+            if sc.has(q, k)
         ]
         lines.append(f"  curves: {', '.join(curves) or '-'}")
         values = [
@@ -124,4 +129,6 @@ def _cycle_lines(cycles) -> list[str]:
         lines.append(f"  spatiotemporal: {', '.join(values) or '-'}")
     for note in cycles.meta.get("notes", []):
         lines.append(f"note: {note}")
+    for warning in cycles.meta.get("warnings", []):
+        lines.append(f"WARNING: {warning}")
     return lines

@@ -84,7 +84,12 @@ def test_simulation_against_its_own_export_is_a_perfect_match(tmp_path):
     for side in ("r", "l"):
         for key in ("pelvis_tilt", "hip", "knee", "ankle", "grf_vertical"):
             metrics = data["sides"][side][key]
-            assert metrics["r"] == pytest.approx(1.0) and metrics["rmse"] < 1e-3 and metrics["lag"] == 0
+            assert metrics["r"] == pytest.approx(1.0) and metrics["rmse"] < 1e-3
+            # the synthetic pelvis tilt spans 4 deg (< 5): too flat for a lag
+            assert metrics["lag"] == (None if key == "pelvis_tilt" else 0)
+        assert data["spatiotemporal"][side]["cadence"]["a"] == pytest.approx(120.0)  # 1 s strides
+        assert data["spatiotemporal"][side]["cadence"]["b"] == pytest.approx(120.0)
+    assert data["warnings"] == []
 
 
 @pytest.mark.parametrize("path", BAD, ids=lambda p: p.name)
@@ -135,10 +140,22 @@ def test_results_file_inspect_and_compare(tmp_path):
     out = _ok(["inspect", str(sim)]).stdout
     assert ": simulation" in out.splitlines()[0]
     assert "side R: 5 cycle(s), events from file" in out
-    assert "cadence 120 steps/min" in out and "stance_pct 60 % cycle" in out
+    assert "cadence 120 steps/min" in out and "stance_pct 60 % gait cycle" in out
     data = json.loads(_ok(["compare", str(sim), "schwartz2008:auto", "--json"]).stdout)
     assert data["b"] == "Schwartz 2008 Free"  # 1.25 m/s with the 0.90 m default leg
     assert set(data["sides"]["r"]) == {"pelvis_tilt", "hip", "knee", "ankle", "grf_vertical"}
+
+
+def test_compare_json_carries_notes_warnings_and_emg(tmp_path):
+    sim = walk.write(tmp_path / "walk.h5")
+    c3d = str(DATA / "c3d" / "PiG_Motion-FlatFoot-Full.c3d")
+    data = json.loads(_ok(["compare", str(sim), c3d, "--side", "R", "--json"]).stdout)
+    assert any("R_PE, L_PE" in n for n in data["notes"])  # the EMG channel without a model muscle
+    assert set(data["emg"]["r"]) == {"RF", "HAM", "TA", "GAS"}
+    ta = data["emg"]["r"]["TA"]
+    assert ta["emg_source"] == "PiG_Motion-FlatFoot-Full" and ta["n_cycles"] == 3
+    assert 50.0 <= ta["on_off_agreement_pct"] <= 100.0 and -1.0 <= ta["r_excitation"] <= 1.0
+    assert data["spatiotemporal"]["r"]["speed"]["b"] == pytest.approx(1.15, abs=0.02)
 
 
 def test_truncated_file_is_compared_with_a_warning(tmp_path):

@@ -1,6 +1,12 @@
 """Compare two gait sources curve by curve: Pearson R, RMSE, RMSE in SD units, best circular lag, CMC.
 
 All metrics compare ensemble means (101 samples, 0–100 % cycle). Angles in degrees, lag in % cycle.
+The lag (and R at that lag) is given only when both curves span at least :data:`MIN_RANGE_FOR_LAG`
+(5 deg for angles, 0.2 body weights for GRF): a near-flat curve's best shift is noise.
+
+EMG: where one source has measured EMG envelopes and the other simulated excitations of the same
+muscle, R between their mean cycles; for every muscle with EMG, the on/off agreement (%) with the
+normative on/off windows (:mod:`gaitsim.analysis.emg`).
 """
 
 from __future__ import annotations
@@ -11,11 +17,15 @@ from typing import Any
 
 import numpy as np
 
-from gaitsim.analysis.cycles import ANGLE_NAMES, N_POINTS, GaitCycles, SideCycles
+from gaitsim.analysis.cycles import ANGLE_NAMES, N_POINTS, SPATIOTEMPORAL_UNITS, GaitCycles, SideCycles
+from gaitsim.analysis.emg import on_off_agreement
+from gaitsim.analysis.normative import emg_on_off
 from gaitsim.errors import ConfigError
 
 #: Largest circular shift searched (% cycle), both directions.
 MAX_LAG_PCT = 50
+#: Smallest range (max - min of the mean curve) of both curves for a lag to be reported.
+MIN_RANGE_FOR_LAG: dict[str, float] = {"angle": 5.0, "grf": 0.2}
 
 
 @dataclass(frozen=True)
@@ -25,18 +35,31 @@ class CurveMetrics:
     ``rmse`` in the curve's unit (deg for angles, body weights for GRF); ``rmse_sd`` = RMSE divided by
     the mean SD of B over the cycle (None when B has no SD); ``lag`` (% cycle) is the circular shift of
     A that best matches B — positive when A's features occur later than B's — and ``r_at_lag`` the R
-    after that shift; ``cmc`` the coefficient of multiple correlation of the two curves (Kadaba 1989 /
-    Ferrari 2010 form; NaN where it is undefined).
+    after that shift (both None when either curve is near-flat, see the module docstring); ``cmc``
+    the coefficient of multiple correlation of the two curves (Kadaba 1989 / Ferrari 2010 form; NaN
+    where it is undefined).
     """
 
     r: float
     rmse: float
     rmse_sd: float | None
-    lag: float
-    r_at_lag: float
+    lag: float | None
+    r_at_lag: float | None
     cmc: float
     n_a: int
     n_b: int
+
+
+@dataclass(frozen=True)
+class EmgMetrics:
+    """One muscle's measured EMG (from ``emg_source``): ``on_off_agreement_pct`` with the normative
+    on/off windows (None without norms), ``r_excitation`` = R of the mean envelope with the other
+    source's mean simulated excitation (None when it has none), ``n_cycles`` of EMG."""
+
+    emg_source: str
+    on_off_agreement_pct: float | None
+    r_excitation: float | None
+    n_cycles: int
 
 
 @dataclass
@@ -48,20 +71,41 @@ class Comparison:
     b_label: str
     side: str  # "r" | "l" | "both"
     sides: dict[str, dict[str, CurveMetrics]] = field(default_factory=dict)
+    #: side -> key -> (A's mean, B's mean), units in SPATIOTEMPORAL_UNITS
+    spatiotemporal: dict[str, dict[str, tuple[float | None, float | None]]] = field(default_factory=dict)
+    emg: dict[str, dict[str, EmgMetrics]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    #: results that look wrong (a fall, implausible cadence …), from either source
+    warnings: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready nested dict: {"a", "b", "side", "sides": {side: {key: metrics}}, "notes"}."""
+        """JSON-ready nested dict: a, b, side, units, sides (curve metrics), spatiotemporal, emg, notes,
+        warnings."""
         return {
             "a": self.a_label,
             "b": self.b_label,
             "side": self.side,
-            "units": {"angles": "deg", "grf_vertical": "body weights", "lag": "% gait cycle"},
+            "units": {
+                "angles": "deg",
+                "grf_vertical": "body weights",
+                "lag": "% gait cycle",
+                "spatiotemporal": dict(SPATIOTEMPORAL_UNITS),
+                "on_off_agreement_pct": "% gait cycle",
+            },
             "sides": {
                 s: {k: {n: _json_number(v) for n, v in asdict(m).items()} for k, m in metrics.items()}
                 for s, metrics in self.sides.items()
             },
+            "spatiotemporal": {
+                s: {k: {"a": _json_number(a), "b": _json_number(b)} for k, (a, b) in values.items()}
+                for s, values in self.spatiotemporal.items()
+            },
+            "emg": {
+                s: {k: {n: _json_number(v) for n, v in asdict(m).items()} for k, m in metrics.items()}
+                for s, metrics in self.emg.items()
+            },
             "notes": list(self.notes),
+            "warnings": list(self.warnings),
         }
 
     def to_frame(self):
@@ -78,9 +122,9 @@ class Comparison:
 
 
 def _json_number(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
+    if isinstance(value, float | np.floating) and not math.isfinite(value):
         return None
-    return value
+    return float(value) if isinstance(value, np.floating) else value
 
 
 def pearson(a: np.ndarray, b: np.ndarray) -> float:
@@ -126,7 +170,11 @@ def curve_metrics(a: SideCycles, b: SideCycles, quantity: str, key: str) -> Curv
     mean_b, sd_b, n_b = b.curve(quantity, key)
     rmse = float(np.sqrt(np.mean((mean_a - mean_b) ** 2)))
     mean_sd = float(np.mean(sd_b)) if np.isfinite(sd_b).all() else float("nan")
-    lag, r_at_lag = best_lag(mean_a, mean_b)
+    floor = MIN_RANGE_FOR_LAG.get(quantity, 0.0)
+    lag: float | None = None
+    r_at_lag: float | None = None
+    if min(float(np.ptp(mean_a)), float(np.ptp(mean_b))) >= floor:
+        lag, r_at_lag = best_lag(mean_a, mean_b)
     return CurveMetrics(
         r=pearson(mean_a, mean_b),
         rmse=rmse,
@@ -137,6 +185,23 @@ def curve_metrics(a: SideCycles, b: SideCycles, quantity: str, key: str) -> Curv
         n_a=n_a,
         n_b=n_b,
     )
+
+
+def emg_metrics(a: SideCycles, b: SideCycles, a_label: str, b_label: str) -> dict[str, EmgMetrics]:
+    """Per muscle with measured EMG in A (else B): on/off agreement with norms, R with excitation."""
+    windows = emg_on_off()
+    out = {}
+    for measured, other, label in ((a, b, a_label), (b, a, b_label)):
+        for muscle in measured.emg:
+            if muscle in out or not measured.has("emg", muscle):
+                continue
+            envelope, _, n = measured.curve("emg", muscle)
+            r = None
+            if other.has("excitation", muscle):
+                r = pearson(envelope, other.curve("excitation", muscle)[0])
+            agreement = on_off_agreement(envelope, windows[muscle]) if muscle in windows else None
+            out[muscle] = EmgMetrics(label, agreement, r, n)
+    return out
 
 
 def compare_cycles(a: GaitCycles, b: GaitCycles, *, side: str = "r") -> Comparison:
@@ -161,6 +226,17 @@ def compare_cycles(a: GaitCycles, b: GaitCycles, *, side: str = "r") -> Comparis
                 result.notes.append(f"{name} ({s}) only in {only}: not compared")
         if metrics:
             result.sides[s] = metrics
+        st_a, st_b = side_a.spatiotemporal, side_b.spatiotemporal
+        if st_a or st_b:
+            result.spatiotemporal[s] = {
+                k: (st_a.get(k), st_b.get(k)) for k in SPATIOTEMPORAL_UNITS if k in st_a or k in st_b
+            }
+        emg = emg_metrics(side_a, side_b, a.label, b.label)
+        if emg:
+            result.emg[s] = emg
+    for cycles in (a, b):
+        result.warnings += [w for w in cycles.meta.get("warnings", []) if w not in result.warnings]
+        result.notes += [f"{cycles.label}: {n}" for n in cycles.meta.get("notes", [])]
     if not result.sides:
         raise ConfigError(f"nothing to compare: {a.label} and {b.label} share no curve on side {side}")
     return result

@@ -20,14 +20,16 @@ ANGLE_NAMES: tuple[str, ...] = ("pelvis_tilt", "hip", "knee", "ankle")
 GRF_NAMES: tuple[str, ...] = ("vertical", "fore_aft")
 #: Muscle abbreviations of the paper, in model order.
 EXCITATION_NAMES: tuple[str, ...] = ("ILPSO", "GMAX", "HAM", "RF", "VAS", "BFSH", "GAS", "SOL", "TA")
-SPATIOTEMPORAL_KEYS: tuple[str, ...] = (
-    "speed",  # m/s
-    "cadence",  # steps/min
-    "stride_length",  # m
-    "stride_time",  # s
-    "stance_pct",  # % gait cycle
-    "double_support_pct",  # % gait cycle
-)
+#: Spatiotemporal key -> unit.
+SPATIOTEMPORAL_UNITS: dict[str, str] = {
+    "speed": "m/s",
+    "cadence": "steps/min",
+    "stride_length": "m",
+    "stride_time": "s",
+    "stance_pct": "% gait cycle",
+    "double_support_pct": "% gait cycle",
+}
+SPATIOTEMPORAL_KEYS: tuple[str, ...] = tuple(SPATIOTEMPORAL_UNITS)
 
 Quantity = Literal["angle", "grf", "excitation", "emg"]
 
