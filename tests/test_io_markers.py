@@ -17,12 +17,25 @@ STANCE = {"tilt": 8.0, "hip": 20.0, "knee": 5.0, "ankle": -7.0}
 SWING = {"tilt": 8.0, "hip": 30.0, "knee": 60.0, "ankle": -5.0}
 
 
-def _posture_markers(stance: dict, swing: dict, lab: np.ndarray) -> tuple[dict, dict]:
+def _posture_markers(
+    stance: dict, swing: dict, lab: np.ndarray, *, clearance: float = 0.05
+) -> tuple[dict, dict]:
     """Plug-in Gait markers for the right leg: frames < 20 in `stance` (foot flat), the rest in `swing`.
 
     Postures are clinical angles (deg): tilt, hip, knee, ankle. ``lab`` (3, 3) maps (forward, up,
-    lateral-right) to lab coordinates. Returns (markers, expected angles per frame).
+    lateral-right) to lab coordinates. Returns (markers, expected angles per frame). The body rises
+    in swing (0.12 m, or more) so that the swing foot's heel and toe are at least ``clearance`` above
+    the flat stance foot's, as in walking: a swing foot as low as the stance foot is not a swing.
     """
+    markers, expected = _posture_markers_lifted(stance, swing, lab, lift=0.0)
+    up, half = lab[1], FRAMES // 2
+    heel, toe = markers["RHEE"] @ up, markers["RTOE"] @ up
+    gap = min(heel[half:].min() - heel[:half].max(), toe[half:].min() - toe[:half].max())
+    return _posture_markers_lifted(stance, swing, lab, lift=max(0.12, clearance - gap))
+
+
+def _posture_markers_lifted(stance: dict, swing: dict, lab: np.ndarray, *, lift: float) -> tuple[dict, dict]:
+    """:func:`_posture_markers` with the body raised by ``lift`` (m) in the swing frames."""
     fwd, up, right = lab
     markers = {
         k: np.zeros((FRAMES, 3)) for k in ("RASI", "LASI", "RPSI", "LPSI", "RKNE", "RANK", "RHEE", "RTOE")
@@ -35,7 +48,7 @@ def _posture_markers(stance: dict, swing: dict, lab: np.ndarray) -> tuple[dict, 
     for i in range(FRAMES):
         pose = stance if i < FRAMES // 2 else swing
         tilt = np.radians(pose["tilt"])
-        x0, y0 = 0.03 * i, 0.95 + (0.0 if i < FRAMES // 2 else 0.12)
+        x0, y0 = 0.03 * i, 0.95 + (0.0 if i < FRAMES // 2 else lift)
         markers["RASI"][i] = at(x0, y0, 0.12)
         markers["LASI"][i] = at(x0, y0, -0.12)
         back = (x0 - 0.16 * np.cos(tilt), y0 + 0.16 * np.sin(tilt))
