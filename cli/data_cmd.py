@@ -10,6 +10,8 @@ from typing import Annotated
 
 import typer
 
+from gaitsim.contact import CONTACT_N
+
 SideOption = Annotated[str, typer.Option("--side", help="R, L or both.")]
 ThresholdOption = Annotated[
     float, typer.Option("--grf-threshold", help="Vertical GRF (N) above which a foot is in contact.")
@@ -34,7 +36,7 @@ def compare(
     output: Annotated[
         Path | None, typer.Option("-o", "--output", help="Also write the table as CSV.")
     ] = None,
-    grf_threshold: ThresholdOption = 20.0,
+    grf_threshold: ThresholdOption = CONTACT_N,
 ) -> None:
     """Compare A against reference B per joint: Pearson R, RMSE (deg), RMSE in SD units, lag, CMC."""
     from gaitsim.analysis import compare_cycles, load_cycles
@@ -103,7 +105,7 @@ def _cycle_counts(cycles) -> str:
 
 def inspect(
     source: Annotated[str, typer.Argument(help="A .c3d, .mot, .sto, results .h5, or schwartz2008:<Class>.")],
-    grf_threshold: ThresholdOption = 20.0,
+    grf_threshold: ThresholdOption = CONTACT_N,
 ) -> None:
     """Show what gaitsim sees in a file: labels, rates, units, events, cycles, spatiotemporal values."""
     from gaitsim_cli.inspect_view import describe

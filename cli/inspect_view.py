@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from gaitsim.analysis.cycles import SPATIOTEMPORAL_UNITS
+from gaitsim.contact import CONTACT_N
 
 
 def _times(values) -> str:
@@ -19,7 +20,7 @@ def _short_list(items: list[str], limit: int = 24) -> str:
     return shown + (f", … (+{len(items) - limit})" if len(items) > limit else "") if items else "-"
 
 
-def describe(source: str, *, grf_threshold: float = 20.0) -> list[str]:
+def describe(source: str, *, grf_threshold: float = CONTACT_N) -> list[str]:
     """Lines describing ``source``: file-level facts, then cycles per side."""
     from gaitsim.analysis import gait_cycles
     from gaitsim.analysis.sources import is_normative, load_cycles

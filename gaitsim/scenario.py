@@ -16,6 +16,7 @@ from typing import Any
 
 import tomli_w
 
+from gaitsim.contact import CONTACT_LOAD
 from gaitsim.errors import ConfigError
 
 
@@ -60,7 +61,8 @@ class RewardConfig:
     w_vel: float = 60.0  #: weight of J_vel (m); ignored at free speed
     w_pel: float = 20.0  #: weight of J_pel (rad^2 s)
     w_mul: float = 1.0  #: weight of J_mul (s, sum of squared excitations)
-    contact_threshold: float = 0.1  #: a foot is in contact when its vertical GRF exceeds this (body weights)
+    #: a foot is in contact when its vertical GRF exceeds this (body weights; gaitsim.contact)
+    contact_threshold: float = CONTACT_LOAD
     #: a new contact ends a footstep only if the step is at least this long (m): landing foot ahead of
     #: the other foot; 0 = every new contact is a footstep (the paper's rule taken literally)
     min_step_length: float = 0.0

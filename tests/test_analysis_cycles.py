@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from gaitsim.analysis import GaitCycles, SideCycles, gait_cycles
 from gaitsim.analysis.cycles import N_POINTS, PCT, normalize_cycle
-from gaitsim.analysis.events import crossings
 from gaitsim.analysis.segment import strides
+from gaitsim.contact import crossings
 from gaitsim.gaitdata import GaitTrial
 
 G = 9.80665

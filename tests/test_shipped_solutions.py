@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -44,3 +48,31 @@ def test_every_shipped_solution_replays_its_stored_reward(path):
     assert np.isfinite(res.reward["total"])
     assert res.reward["total"] == src.reward["total"]
     assert src.provenance.get("model_sha256") == res.provenance["model_sha256"]
+
+
+#: SHA-256 of each shipped solution's replay (time series, events, reward terms), recorded with the code
+#: before the issue-9 restructure (commit 14d2c49): moving code must not change a single bit of a walk.
+BEFORE_RESTRUCTURE = json.loads((Path(__file__).parent / "data" / "shipped_replays_sha256.json").read_text())
+
+
+def _replay_sha256(res) -> str:
+    h = hashlib.sha256()
+    tr = res.trajectory
+    for name in ("time", "qpos", "qvel", "grf", "excitation", "activation", "force"):
+        h.update(np.ascontiguousarray(getattr(tr, name), dtype=np.float64).tobytes())
+    for key in sorted(res.events):
+        h.update(key.encode())
+        h.update(np.asarray(res.events[key], dtype=np.float64).tobytes())
+    for key in sorted(res.reward):
+        h.update(key.encode())
+        h.update(np.float64(res.reward[key]).tobytes())
+    return h.hexdigest()
+
+
+def test_every_shipped_solution_is_recorded_before_the_restructure():
+    assert sorted(BEFORE_RESTRUCTURE) == [p.name for p in SOLUTIONS]
+
+
+@pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
+def test_replay_is_bit_identical_to_before_the_restructure(path):
+    assert _replay_sha256(replay(path)) == BEFORE_RESTRUCTURE[path.name]

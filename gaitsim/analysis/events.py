@@ -1,7 +1,7 @@
 """Gait events when a trial does not store them: from the vertical GRF, else from the kinematics.
 
 * GRF: foot strike where a foot's vertical force rises above the threshold (N), foot off where it
-  falls below it; crossing times are interpolated between samples. NaN (no plate) is never a crossing.
+  falls below it, debounced — :func:`gaitsim.contact.contact_events`, the rule simulated walks use.
 * Markers (Zeni et al. 2008): foot strike at the maxima of the heel's forward position relative to the
   pelvis (sacrum / mid-PSIS), foot off at the minima of the toe's.
 * Angles only (OpenSim IK, simulations without events): the same rule applied to the ankle's forward
@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import find_peaks
 
+from gaitsim.contact import contact_events
 from gaitsim.gaitdata import GaitTrial
 
 #: Shortest plausible stride (s): peaks closer than ~this are one event.
@@ -33,21 +34,6 @@ class SideEvents:
     strikes: np.ndarray
     offs: np.ndarray
     source: str  # "file" | "grf" | "markers (Zeni 2008)" | "angles" | "none"
-
-
-def crossings(time: np.ndarray, values: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
-    """Times where ``values`` rises above / falls below ``threshold`` between two finite samples."""
-    v = np.asarray(values, dtype=float)
-    a, b = v[:-1], v[1:]
-    finite = np.isfinite(a) & np.isfinite(b)
-    up = np.flatnonzero(finite & (a <= threshold) & (b > threshold))
-    down = np.flatnonzero(finite & (a > threshold) & (b <= threshold))
-
-    def at(idx: np.ndarray) -> np.ndarray:
-        frac = (threshold - a[idx]) / (b[idx] - a[idx])
-        return time[idx] + frac * (time[idx + 1] - time[idx])
-
-    return at(up), at(down)
 
 
 def _extrema(time: np.ndarray, signal: np.ndarray, *, maxima: bool) -> np.ndarray:
@@ -109,7 +95,7 @@ def grf_events(trial: GaitTrial, side: str, threshold: float) -> SideEvents | No
     force = trial.grf.get("right" if side == "r" else "left")
     if force is None or trial.grf_time is None:
         return None
-    strikes, offs = crossings(trial.grf_time, force[:, 1], threshold)
+    strikes, offs = contact_events(trial.grf_time, force[:, 1], threshold)
     return SideEvents(strikes, offs, "grf")
 
 

@@ -13,9 +13,10 @@ from gaitsim.analysis.cycles import (
     normalize_cycle,
 )
 from gaitsim.analysis.emg import emg_cycles
-from gaitsim.analysis.events import SideEvents, align_to_contacts, crossings, side_events
+from gaitsim.analysis.events import SideEvents, align_to_contacts, side_events
 from gaitsim.analysis.plausibility import keep_strides, plausibility_warnings
 from gaitsim.analysis.spatiotemporal import spatiotemporal
+from gaitsim.contact import CONTACT_N, crossings
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.io.emg_labels import EmgMap
 from gaitsim.io.opensim import muscle_key
@@ -39,7 +40,7 @@ def _label(source: str) -> str:
 
 
 def gait_cycles(
-    trial: GaitTrial, *, grf_threshold: float = 20.0, emg_map: EmgMap | None = None
+    trial: GaitTrial, *, grf_threshold: float = CONTACT_N, emg_map: EmgMap | None = None
 ) -> GaitCycles:
     """Cut a trial into cycles of each side (foot strike to next ipsilateral foot strike).
 

@@ -7,6 +7,7 @@ from pathlib import Path
 from gaitsim.analysis.cycles import GaitCycles
 from gaitsim.analysis.normative import normative_cycles, speed_class
 from gaitsim.analysis.segment import gait_cycles
+from gaitsim.contact import CONTACT_N
 from gaitsim.errors import ConfigError, InputFileError
 
 NORMATIVE_PREFIX = "schwartz2008:"
@@ -32,7 +33,7 @@ def load_cycles(
     side: str = "both",
     speed: float | None = None,
     leg_length: float | None = None,
-    grf_threshold: float = 20.0,
+    grf_threshold: float = CONTACT_N,
 ) -> GaitCycles:
     """Cycles of one source, keeping only ``side`` ("r", "l", "both").
 

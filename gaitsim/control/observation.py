@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gaitsim.contact import CONTACT_LOAD  # re-exported: the controller's contact rule
 from gaitsim.model.names import LEG_MUSCLES as _MODEL_LEG_MUSCLES
 
 LEG_MUSCLES: tuple[str, ...] = tuple(muscle for muscle, _ in _MODEL_LEG_MUSCLES)
@@ -21,9 +22,6 @@ LEG_MUSCLES: tuple[str, ...] = tuple(muscle for muscle, _ in _MODEL_LEG_MUSCLES)
 
 N_LEG_MUSCLES = len(LEG_MUSCLES)
 N_MUSCLES = 2 * N_LEG_MUSCLES
-
-CONTACT_LOAD = 0.1
-"""A foot is in contact when its vertical ground force exceeds this fraction of body weight (osim-rl)."""
 
 
 def _pair(value: float) -> list[float]:

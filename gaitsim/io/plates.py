@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitsim.contact import CONTACT_N
 from gaitsim.io.markers import MarkerFrame, foot_point
 
-CONTACT_N = 20.0
 MAX_FOOT_DISTANCE_M = 0.35
 MIN_CONTACT_S = 0.08
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from gaitsim.contact import CONTACT_LOAD
 from gaitsim.model.gaitmodel import GaitModel
 
 #: Quiet-standing posture (rad, OpenSim signs): upright, feet flat (ankle cancels the pelvis tilt).
@@ -68,7 +69,7 @@ def warning_count(data: mujoco.MjData) -> int:
     return int(sum(w.number for w in data.warning))
 
 
-def load_crossings(vertical_bw: np.ndarray, threshold: float = 0.1) -> int:
+def load_crossings(vertical_bw: np.ndarray, threshold: float = CONTACT_LOAD) -> int:
     """How often a foot's vertical load crosses ``threshold`` (BW), up or down: contact chatter counter."""
     above = vertical_bw > threshold
     return int(np.count_nonzero(above[1:] != above[:-1]))

@@ -13,45 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitsim.analysis.events import crossings
+from gaitsim.contact import contact_events
 from gaitsim.errors import ConfigError, InputFileError
 from gaitsim.results import Results, read_results, write_results
 from gaitsim.scenario import Scenario, scenario_from_toml
 from gaitsim.simulation.rollout import EpisodeOutcome, model_for, run_episode
-
-
-def contact_events(
-    time: np.ndarray,
-    vertical: np.ndarray,
-    threshold: float,
-    *,
-    min_swing: float = 0.1,
-    min_stance: float = 0.1,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Foot strikes and foot offs (s) from a foot's vertical GRF, debounced.
-
-    A foot is loaded while its force exceeds ``threshold`` (N). Unloaded gaps shorter than
-    ``min_swing`` (s) are bounces of one contact, loaded intervals shorter than ``min_stance`` are taps,
-    not stance phases (both are far shorter than any walking swing or stance). A foot loaded at t = 0
-    did not strike then, and one loaded at the end has no foot off.
-    """
-    ups, downs = crossings(time, vertical, threshold)
-    starts = list(ups)
-    ends = list(downs)
-    if vertical[0] > threshold:
-        starts.insert(0, -np.inf)
-    if len(ends) < len(starts):
-        ends.append(np.inf)
-    merged: list[list[float]] = []
-    for on, off in zip(starts, ends, strict=True):
-        if merged and on - merged[-1][1] < min_swing:
-            merged[-1][1] = off
-        else:
-            merged.append([on, off])
-    stance = [(on, off) for on, off in merged if off - on >= min_stance]
-    strikes = np.array([on for on, _ in stance if np.isfinite(on)])
-    offs = np.array([off for _, off in stance if np.isfinite(off)])
-    return strikes, offs
 
 
 def outcome_to_results(

@@ -1,0 +1,82 @@
+"""Foot contact, defined once: when a foot is loaded, and the debounced strikes and offs it gives.
+
+* Simulation (controller phases, the reward's footsteps, a replay's events): a foot is in contact while
+  its vertical GRF exceeds :data:`CONTACT_LOAD` body weights (osim-rl's 0.1 BW; the scenario's
+  ``reward.contact_threshold`` defaults to it).
+* Measured data (force plates, where body weight may be unknown): above :data:`CONTACT_N` newtons.
+* Events (:func:`contact_events`): threshold crossings interpolated between samples, then debounced:
+  unloaded gaps shorter than :data:`MIN_SWING_S` are bounces of one contact, loaded intervals shorter
+  than :data:`MIN_STANCE_S` are taps, not stance phases (both far shorter than any walking swing or
+  stance). NaN (no plate) is never a crossing.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: body weights: a simulated foot is in contact above this vertical load (osim-rl)
+CONTACT_LOAD = 0.1
+#: N: a foot on a force plate is in contact above this vertical force
+CONTACT_N = 20.0
+#: s: an unloaded gap shorter than this is a bounce within one contact
+MIN_SWING_S = 0.1
+#: s: a loaded interval shorter than this is a tap, not a stance phase
+MIN_STANCE_S = 0.1
+
+
+def crossings(time: np.ndarray, values: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """Times where ``values`` rises above / falls below ``threshold`` between two finite samples."""
+    v = np.asarray(values, dtype=float)
+    a, b = v[:-1], v[1:]
+    finite = np.isfinite(a) & np.isfinite(b)
+    up = np.flatnonzero(finite & (a <= threshold) & (b > threshold))
+    down = np.flatnonzero(finite & (a > threshold) & (b <= threshold))
+
+    def at(idx: np.ndarray) -> np.ndarray:
+        frac = (threshold - a[idx]) / (b[idx] - a[idx])
+        return time[idx] + frac * (time[idx + 1] - time[idx])
+
+    return at(up), at(down)
+
+
+def contact_events(
+    time: np.ndarray,
+    vertical: np.ndarray,
+    threshold: float,
+    *,
+    min_swing: float = MIN_SWING_S,
+    min_stance: float = MIN_STANCE_S,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Foot strikes and foot offs (s) from a foot's vertical GRF ``vertical`` (N), debounced.
+
+    A foot is loaded while its force exceeds ``threshold`` (N). A foot loaded at t = 0 did not strike
+    then, one loaded at the end has no foot off; where a NaN gap hides a crossing, that end of the
+    contact is unknown and gives no event.
+    """
+    ups, downs = crossings(time, vertical, threshold)
+    marks = sorted([(t, 1) for t in ups] + [(t, 0) for t in downs])
+    intervals: list[list[float]] = []  # [on, off]; -inf / +inf where that end is unknown
+    loaded = bool(np.asarray(vertical)[0] > threshold) if len(vertical) else False
+    on = -math.inf
+    for t, rising in marks:
+        if rising:
+            if loaded:  # the previous contact's end fell in a NaN gap
+                intervals.append([on, math.inf])
+            on, loaded = t, True
+        else:
+            intervals.append([on if loaded else -math.inf, t])
+            loaded = False
+    if loaded:
+        intervals.append([on, math.inf])
+    merged: list[list[float]] = []
+    for on, off in intervals:
+        if merged and math.isfinite(merged[-1][1]) and math.isfinite(on) and on - merged[-1][1] < min_swing:
+            merged[-1][1] = off
+        else:
+            merged.append([on, off])
+    stance = [(on, off) for on, off in merged if off - on >= min_stance]
+    strikes = np.array([on for on, _ in stance if math.isfinite(on)])
+    offs = np.array([off for _, off in stance if math.isfinite(off)])
+    return strikes, offs
