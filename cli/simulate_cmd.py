@@ -22,6 +22,7 @@ from rich.progress import (
 from gaitsim.errors import ConfigError
 from gaitsim.model import parse_weakness
 from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
+from gaitsim.optimize.executors import make_executor
 from gaitsim.optimize.job import optimize_to_results
 from gaitsim.results import write_results
 from gaitsim.scenario import Scenario, load_scenario
@@ -201,15 +202,15 @@ def simulate(
     display = None if (quiet or json_out) else _ProgressDisplay(console, scenario.optimizer.generations)
     t0 = time.perf_counter()
     try:
-        res = optimize_to_results(
-            scenario,
-            output,
-            workers=workers,
-            scheduler=scheduler,
-            resume=resume,
-            on_start=display.start if display else None,
-            on_generation=display.update if display else None,
-        )
+        with make_executor(workers=workers, scheduler=scheduler) as executor:
+            res = optimize_to_results(
+                scenario,
+                output,
+                executor=executor,
+                resume=resume,
+                on_start=display.start if display else None,
+                on_generation=display.update if display else None,
+            )
     except KeyboardInterrupt:
         if display:
             display.stop()
@@ -318,7 +319,8 @@ def sweep_cmd(
         if not (quiet or json_out):
             console.print(f"{step.speed:.2f} m/s -> walked {a.speed:.2f} m/s: {a.verdict} ({step.output})")
 
-    run_sweep(base, steps, workers=workers, scheduler=scheduler, on_step=report)
+    with make_executor(workers=workers, scheduler=scheduler) as executor:  # one for every speed
+        run_sweep(base, steps, executor=executor, on_step=report)
     if json_out:
         typer.echo(json.dumps(rows, indent=2))
 

@@ -102,7 +102,7 @@ def test_random_start_is_uniform_within_bounds():
 
 def test_optimize_to_results_writes_file_and_replays_identically(tmp_path):
     out = tmp_path / "sim.h5"
-    res = optimize_to_results(SMOKE.replace(optimizer={"generations": 2}), out, workers=1)
+    res = optimize_to_results(SMOKE.replace(optimizer={"generations": 2}), out, executor=InlineExecutor())
     back = read_results(out)
     assert back.optimization["best"].shape == (2,)
     assert np.array_equal(back.params, res.params)

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitsim.optimize.executors import InlineExecutor
 from gaitsim.optimize.job import optimize_to_results
 from gaitsim.optimize.sweep import plan_sweep, run_sweep
 from gaitsim.results import read_results
@@ -25,18 +26,30 @@ def test_plan_goes_outward_from_the_seed_speed(tmp_path):
     }
 
 
+class _CountingExecutor(InlineExecutor):
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.calls += 1
+        return super().submit(fn, *args, **kwargs)
+
+
 def test_smoke_sweep_seeds_each_speed_and_reuses_finished_ones(tmp_path):
     base = Scenario().replace(task={"duration": 0.5}, optimizer={"popsize": 4, "generations": 1, "seed": 2})
     seed = tmp_path / "seed.h5"
-    optimize_to_results(base, seed, workers=1)
+    optimize_to_results(base, seed, executor=InlineExecutor())
     steps = plan_sweep([1.2, 1.4], 1.3, seed, tmp_path / "sweep")
-    results = run_sweep(base, steps, workers=1)
+    executor = _CountingExecutor()
+    results = run_sweep(base, steps, executor=executor)
+    assert executor.calls == 2 * 4  # both speeds evaluated on the one executor passed in
     assert [r.target_speed for r in results] == [1.4, 1.2]
     for step in steps:
         res = read_results(step.output)
         assert "[task]" in res.scenario_toml and f"target_speed = {step.speed}" in res.scenario_toml
         assert str(step.start) in res.scenario_toml  # seeded from its neighbour / the seed
     mtime = steps[0].output.stat().st_mtime_ns
-    again = run_sweep(base, steps, workers=1)  # finished speeds are not run again
+    again = run_sweep(base, steps, executor=executor)  # finished speeds are not run again
+    assert executor.calls == 2 * 4
     assert steps[0].output.stat().st_mtime_ns == mtime
     assert np.array_equal(again[0].params, results[0].params)

@@ -7,6 +7,7 @@ recording and writes one results file holding the walk and the optimization hist
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import Executor
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,6 @@ import numpy as np
 import gaitsim
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
-from gaitsim.optimize.executors import make_executor
 from gaitsim.results import Results, read_results, write_results
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.replay import outcome_to_results
@@ -37,13 +37,16 @@ def optimize_to_results(
     scenario: Scenario,
     out: str | Path,
     *,
-    workers: int | None = None,
-    scheduler: str | None = None,
+    executor: Executor,
     resume: bool = False,
     on_generation: Callable[[GenerationSummary], None] | None = None,
     on_start: Callable[[Optimizer], None] | None = None,
 ) -> Results:
-    """Optimize ``scenario`` (checkpoint ``out``.ckpt each generation) and write the best walk to ``out``."""
+    """Optimize ``scenario`` (checkpoint ``out``.ckpt each generation) and write the best walk to ``out``.
+
+    Evaluations go to ``executor``, which the caller opens and closes
+    (:func:`gaitsim.optimize.executors.make_executor`), so one pool or Dask client serves many jobs.
+    """
     out = Path(out)
     ckpt = checkpoint_path(out)
     if resume:
@@ -59,8 +62,7 @@ def optimize_to_results(
         opt = Optimizer(scenario, start=start)
     if on_start is not None:
         on_start(opt)
-    with make_executor(workers=workers, scheduler=scheduler) as executor:
-        state = optimize(opt, executor, checkpoint=ckpt, on_generation=on_generation)
+    state = optimize(opt, executor, checkpoint=ckpt, on_generation=on_generation)
     res = best_to_results(scenario, state)
     write_results(out, res)
     return res

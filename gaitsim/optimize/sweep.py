@@ -9,6 +9,7 @@ resumes where it stopped and finished speeds are not run again.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,12 +53,12 @@ def run_sweep(
     base: Scenario,
     steps: Sequence[SweepStep],
     *,
-    workers: int | None = None,
-    scheduler: str | None = None,
+    executor: Executor,
     on_step: Callable[[SweepStep, Results], None] | None = None,
     **progress,
 ) -> list[Results]:
-    """Optimize each step in order; a step whose output exists (and has no checkpoint left) is reused."""
+    """Optimize each step in order on ``executor`` (one for the whole sweep); a step whose output exists
+    (and has no checkpoint left) is reused."""
     done: list[Results] = []
     for step in steps:
         ckpt = checkpoint_path(step.output)
@@ -70,7 +71,7 @@ def run_sweep(
                 optimizer={"start": str(step.start)},
             )
             res = optimize_to_results(
-                scenario, step.output, workers=workers, scheduler=scheduler, resume=ckpt.exists(), **progress
+                scenario, step.output, executor=executor, resume=ckpt.exists(), **progress
             )
             ckpt.unlink(missing_ok=True)
         done.append(res)
