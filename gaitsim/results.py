@@ -215,7 +215,11 @@ def _read(f: h5py.File) -> Results:
 
 def load_trial(path: str | Path) -> GaitTrial:
     """A results file as a :class:`GaitTrial` (the shape analysis and reports consume)."""
-    res = read_results(path)
+    return results_trial(read_results(path), path)
+
+
+def results_trial(res: Results, path: str | Path) -> GaitTrial:
+    """An already read results file (from ``path``) as a :class:`GaitTrial`."""
     if res.trajectory is None:
         raise InputFileError(
             "solution file without time series; run `gaitsim replay` on it to simulate one", path

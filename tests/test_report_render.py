@@ -144,12 +144,53 @@ def test_pdf_carries_the_same_sections(written):
         "Spatiotemporal parameters",
         "Sagittal kinematics",
         "Ground reaction force",
-        "Muscle excitations",
+        "Muscle activity: EMG and excitations",
         "Comparison with normal gait",
-        "Gait variable scores (non-standard)",
+        "Gait Profile Score and Gait Variable Scores (2D, non-standard)",
         "Optimization convergence",
         "The model over one gait cycle",
         "Research use only",
     ):
         assert title in text
     assert "1.100" in text  # stride time of the synthetic walk, in the spatiotemporal table
+
+
+SUBJECT_C3D = Path(__file__).parent / "data" / "c3d" / "PiG_Motion-FlatFoot-Full.c3d"
+
+
+@pytest.fixture(scope="module")
+def subject_written(tmp_path_factory) -> tuple[Path, Path]:
+    """``gaitsim report SUBJECT.c3d``: no simulation at all."""
+    folder = tmp_path_factory.mktemp("subject")
+    report = build_report([SUBJECT_C3D], date="2000-01-01")
+    return write_built(report, folder / "r.html"), write_built(report, folder / "r.pdf")
+
+
+def test_subject_only_report_renders_in_chromium(subject_written, tmp_path):
+    html, _ = subject_written
+    dom = _chromium(html, tmp_path, "--dump-dom")
+    assert dom.returncode == 0, dom.stderr[-500:]
+    ids = re.findall(r'<section id="([a-z_]+)"', dom.stdout)
+    assert ids == [
+        "inputs",
+        "spatiotemporal",
+        "kinematics",
+        "kinetics",
+        "excitations",
+        "comparison",
+        "scores",
+    ]
+    shot = tmp_path / "shot.png"
+    done = _chromium(html, tmp_path, f"--screenshot={shot}", "--window-size=1200,3000")
+    assert done.returncode == 0 and shot.is_file(), done.stderr[-500:]
+    assert 0.03 < _ink(Image.open(shot)) < 0.6
+
+
+def test_subject_only_report_pdf_has_its_sections(subject_written):
+    _, pdf = subject_written
+    text = subprocess.run(
+        [_tool("pdftotext"), str(pdf), "-"], capture_output=True, text=True, check=True
+    ).stdout
+    for title in ("Spatiotemporal parameters", "Muscle activity: EMG and excitations", "Gait Profile Score"):
+        assert title in text, title
+    assert "Optimization convergence" not in text

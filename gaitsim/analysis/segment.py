@@ -75,6 +75,9 @@ def gait_cycles(
             side: {"strikes": e.strikes.tolist(), "offs": e.offs.tolist()} for side, e in events.items()
         },
         "body_weight_n": body_weight,
+        "body_mass_kg": trial.body_mass,
+        "height_m": trial.height,
+        "leg_length_m": trial.meta.get("leg_length_m"),
         "grf_threshold_n": grf_threshold,
         "notes": notes + list(trial.meta.get("warnings", [])),
         "warnings": plausibility_warnings(

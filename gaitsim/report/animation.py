@@ -17,6 +17,7 @@ import numpy as np
 
 from gaitsim.report import figures
 from gaitsim.report.inputs import ReportInput
+from gaitsim.report.sections import Section
 from gaitsim.report.style import SIDE_COLORS, SIDE_NAMES
 
 FILM_FRAMES = 8
@@ -37,17 +38,15 @@ class ModelAnimation:
 
 def model_section(inp: ReportInput):
     """The report section showing the model over one cycle (or why it cannot)."""
-    from gaitsim.report.content import Section
-
     reason = ""
     anim = None
     cycle = _middle_cycle(inp)
-    if inp.simulation is None:
+    if inp.simulation is None or inp.trajectory is None:
         reason = "no input is a simulation"
     elif cycle is None:
         reason = "no complete gait cycle"
     else:
-        anim = animate_results(inp.source, cycle[1], cycle[2])
+        anim = animate_trajectory(inp.trajectory, cycle[1], cycle[2])
     if anim is None or cycle is None:
         return Section(
             "model",
@@ -82,13 +81,11 @@ def _middle_cycle(inp: ReportInput) -> tuple[str, float, float] | None:
     return None
 
 
-def animate_results(path: str, start: float, end: float) -> ModelAnimation:
-    """Poses of the cycle ``start``–``end`` (s) from a results file, rendered as filmstrip and GIF."""
+def animate_trajectory(tr, start: float, end: float) -> ModelAnimation:
+    """Poses of the cycle ``start``–``end`` (s) of a results file's trajectory, as filmstrip and GIF."""
     from gaitsim.model import build_model
-    from gaitsim.results import COORDINATE_NAMES, read_results
+    from gaitsim.results import COORDINATE_NAMES
 
-    res = read_results(path)
-    tr = res.trajectory
     gait_model = build_model()
     model = gait_model.model
     n_gif = max(int(round((end - start) * GIF_FPS)), 2)

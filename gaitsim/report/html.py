@@ -11,8 +11,8 @@ import jinja2
 
 import gaitsim
 from gaitsim.atomic import write_text_atomic
-from gaitsim.report.content import Report, Section
 from gaitsim.report.render import png_bytes, section_figure
+from gaitsim.report.sections import Report, Section
 
 _NUMBER = re.compile(r"^[+\-\u2212]?\d[\d.]*( ?(%|deg|BW|m/s|s|m))?$")
 

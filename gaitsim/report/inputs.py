@@ -1,7 +1,8 @@
 """What the report knows about each input: its cycles, file hash, and (for results files) the scenario.
 
-Cycles come from :func:`gaitsim.analysis.load_cycles`; results-file metadata from
-:func:`gaitsim.results.read_results`. Nothing here computes gait statistics.
+Cycles come from :func:`gaitsim.analysis.load_cycles`; a results file is read once
+(:func:`gaitsim.results.read_results`) and gives the cycles, the scenario and the trajectory the model
+animation draws. Nothing here computes gait statistics.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ class ReportInput:
     cycles: GaitCycles
     sha256: str | None  # of the file; None for a named normative set
     simulation: SimulationInfo | None
+    trajectory: object | None = None  # gaitsim.results.Trajectory of a results file with time series
 
     @property
     def name(self) -> str:
@@ -72,18 +74,23 @@ def load_input(source: str | Path) -> ReportInput:
     is_file = path.suffix != "" and ":" not in source.split("/")[-1]
     if is_file and not path.is_file():
         raise InputFileError("no such file", path)
-    cycles = load_cycles(source)
+    simulation = trajectory = None
+    if is_file and path.suffix.lower() == ".h5":
+        from gaitsim.analysis import gait_cycles
+        from gaitsim.results import read_results, results_trial
+
+        res = read_results(path)
+        cycles = gait_cycles(results_trial(res, path))
+        simulation, trajectory = _simulation_info(res), res.trajectory
+    else:
+        cycles = load_cycles(source)
     if not any(side.n_cycles for side in cycles.sides.values()):
         raise InputFileError("no complete gait cycle found (walk too short or fell too early)", source)
     sha = file_sha256(path) if is_file else None
-    simulation = _simulation_info(path) if is_file and path.suffix.lower() == ".h5" else None
-    return ReportInput(source, cycles, sha, simulation)
+    return ReportInput(source, cycles, sha, simulation, trajectory)
 
 
-def _simulation_info(path: Path) -> SimulationInfo:
-    from gaitsim.results import read_results
-
-    res = read_results(path)
+def _simulation_info(res) -> SimulationInfo:
     opt = res.optimization or _replayed_history(res.provenance)
     return SimulationInfo(
         target_speed=res.target_speed,

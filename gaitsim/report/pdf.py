@@ -16,9 +16,9 @@ from matplotlib.figure import Figure
 
 import gaitsim
 from gaitsim.atomic import atomic_path
-from gaitsim.report.content import Report
 from gaitsim.report.figures import draw_table
 from gaitsim.report.render import FIGURE_WIDTH_IN
+from gaitsim.report.sections import Report
 from gaitsim.report.tables import Table
 
 A4_IN = (8.27, 11.69)
@@ -101,6 +101,7 @@ def _blocks(report: Report) -> list[_Block]:
         (report.disclaimer, 9.0, "bold"),
         (f"Date: {report.date}", TEXT_PT, "normal"),
     ]
+    header += [(f"WARNING: {w}", TEXT_PT, "bold") for w in report.warnings]
     header += [(f"{label}: {value}", TEXT_PT, "normal") for label, value in report.header]
     blocks = [replace(_text_block(header, gap=0.15), keep_with_next=False)]
     for section in report.sections:

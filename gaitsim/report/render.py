@@ -7,7 +7,7 @@ import io
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from gaitsim.report.content import Section
+from gaitsim.report.sections import Section
 
 #: Figure width (in) of one section: A4 width less the PDF margins.
 FIGURE_WIDTH_IN = 7.5

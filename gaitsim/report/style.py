@@ -53,7 +53,7 @@ MUSCLES: tuple[tuple[str, str], ...] = (
     ("TA", "Tibialis anterior"),
 )
 EXCITATIONS: tuple[Quantity, ...] = tuple(
-    Quantity("excitation", key, f"{name} ({key})", "excitation (0\u20131)") for key, name in MUSCLES
+    Quantity("excitation", key, f"{name} ({key})", "excitation or EMG (0\u20131)") for key, name in MUSCLES
 )
 
 #: Clinical convention (pyCGM2, gaitutils): right red, left blue.

@@ -35,11 +35,21 @@ class Trace:
     show_sd: bool = True
 
     def curve(self, q: Quantity) -> Curve | None:
-        """The curve for one quantity, or None when this source does not have it (e.g. EMG in a C3D)."""
-        return self.curves.get((q.quantity, q.key))
+        """The curve for one quantity, or None when this source does not have it.
+
+        A muscle panel (excitation) shows a measured trial's EMG envelope when it has no excitation.
+        """
+        found = self.curves.get((q.quantity, q.key))
+        if found is None and q.quantity == "excitation":
+            found = self.curves.get(("emg", q.key))
+        return found
 
 
-ALL_QUANTITIES: tuple[Quantity, ...] = ANGLES + GRFS + EXCITATIONS
+#: Measured EMG envelopes of the same muscles (normalized: the mean cycle peaks at 1).
+EMG_QUANTITIES: tuple[Quantity, ...] = tuple(
+    Quantity("emg", q.key, q.title, "EMG (peak = 1)") for q in EXCITATIONS
+)
+ALL_QUANTITIES: tuple[Quantity, ...] = ANGLES + GRFS + EXCITATIONS + EMG_QUANTITIES
 
 
 def trace_from_side(
