@@ -212,7 +212,7 @@ def test_closed_loop_runs_finite_and_in_bounds(gm, adapter):
     assert sum(w.number for w in d.warning) == 0  # MuJoCo resets the state silently on instability
 
 
-# osim-rl's 2D initial pose (reference/controller/osim-rl_init_pose_2D.txt) as OpenSim coordinates:
+# osim-rl's 2D initial pose (reference_data/controller/osim-rl_init_pose_2D.txt) as OpenSim coordinates:
 # osim-rl sets pelvis_tilt = -trunk_lean, hip_flexion = -hip_flex, knee_angle = knee_extend,
 # ankle_angle = -ankle_flex.
 OSIM_RL_POSE = {

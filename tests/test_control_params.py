@@ -11,7 +11,7 @@ import pytest
 from gaitsim.control import CONTROL_PARAMS
 from gaitsim.paths import reference_file
 
-# osim-rl LocoCtrl.cp_keys[:37], typed from reference/README.md.
+# osim-rl LocoCtrl.cp_keys[:37], typed from the project's shared/reference/README.md.
 CP_KEYS = (
     "theta_tgt c0 cv alpha_delta knee_sw_tgt knee_tgt knee_off_st ankle_tgt "
     "HFL_3_PG HFL_3_DG HFL_6_PG HFL_6_DG HFL_10_PG GLU_3_PG GLU_3_DG GLU_6_PG GLU_6_DG GLU_10_PG "

@@ -28,7 +28,7 @@ def _walk(reward: PaperReward, contacts: list[tuple[int, int]], *, vx=1.0, tilt=
 
 def test_alive_only_while_standing_still():
     rw = PaperReward(RewardConfig(), target_speed=0.0, dt=DT)
-    rw.reset(np.array([1.0, 1.0]), np.zeros(2))
+    rw.reset(np.array([1.0, 1.0]))
     _walk(rw, [(1, 1)] * 100)
     assert rw.terms.alive == pytest.approx(1.0)  # 100 steps x 0.01
     assert rw.terms.n_steps == 0
@@ -38,7 +38,7 @@ def test_alive_only_while_standing_still():
 def test_one_footstep_terms_by_hand():
     # 50 steps with the right foot in the air, then it lands: one footstep of 0.5 s.
     rw = PaperReward(RewardConfig(), target_speed=1.3, dt=DT)
-    rw.reset(np.array([0.0, 1.0]), np.zeros(2))
+    rw.reset(np.array([0.0, 1.0]))
     _walk(rw, [(0, 1)] * 49 + [(1, 1)], vx=1.0, tilt=0.1, e=0.2)
     t = rw.terms
     assert t.n_steps == 1
@@ -118,9 +118,10 @@ def test_reward_terms_recomputed_from_the_recorded_walk():
         heel_x[k] = data.xpos[feet, 0]
     expected, n_steps = _eq1_from_trajectory(sc, tr, gm.body_weight, heel_x)
     assert n_steps >= 4  # a walk, so the footstep rules are exercised
-    assert out.terms.n_steps == n_steps
+    raw = out.terms if isinstance(out.terms, dict) else out.terms.as_dict()  # the unweighted terms
+    assert raw["n_steps"] == n_steps
     for name, value in expected.items():
-        assert getattr(out.terms, name) == pytest.approx(value, rel=1e-9, abs=1e-12), name
+        assert raw[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
     cfg = sc.reward
     total = (
         expected["alive"]
@@ -135,7 +136,7 @@ def test_reward_terms_recomputed_from_the_recorded_walk():
 def test_min_step_length_is_the_distance_to_the_other_foot():
     cfg = RewardConfig(min_step_length=0.2)
     rw = PaperReward(cfg, target_speed=0.0, dt=DT)
-    rw.reset(np.array([0.0, 1.0]), np.array([0.0, 0.0]))
+    rw.reset(np.array([0.0, 1.0]))
     # right foot taps down twice beside the left foot (0.05 m ahead): no footstep
     contacts = [(0, 1)] * 10 + [(1, 1)] * 5 + [(0, 1)] * 10 + [(1, 1)] * 5
     _walk(rw, contacts, foot_x=[(0.05, 0.0)] * len(contacts))
@@ -154,7 +155,7 @@ def test_min_step_length_is_the_distance_to_the_other_foot():
 
 def test_costs_are_paid_per_completed_footstep_only():
     rw = PaperReward(RewardConfig(), target_speed=0.0, dt=DT)
-    rw.reset(np.array([1.0, 1.0]), np.zeros(2))
+    rw.reset(np.array([1.0, 1.0]))
     _walk(rw, [(1, 1)] * 20, tilt=0.5, e=1.0)
     assert rw.terms.pel == 0.0 and rw.terms.mul == 0.0
 
@@ -162,7 +163,7 @@ def test_costs_are_paid_per_completed_footstep_only():
 def test_alternate_feet_ignores_a_hop_on_the_same_leg():
     cfg = RewardConfig(min_step_length=0.2, alternate_feet=True)
     rw = PaperReward(cfg, target_speed=0.0, dt=DT)
-    rw.reset(np.array([0.0, 1.0]), np.array([0.0, 0.0]))
+    rw.reset(np.array([0.0, 1.0]))
     _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.3, 0.0)] * 6)  # right lands ahead: counts
     assert rw.terms.n_steps == 1
     _walk(rw, [(0, 1)] * 5 + [(1, 1)], foot_x=[(0.8, 0.0)] * 6)  # right again, further ahead: a hop
@@ -174,7 +175,7 @@ def test_alternate_feet_ignores_a_hop_on_the_same_leg():
 def test_max_step_time_caps_a_long_footstep():
     cfg = RewardConfig(max_step_time=1.0)
     rw = PaperReward(cfg, target_speed=0.0, dt=DT)
-    rw.reset(np.array([0.0, 1.0]), np.zeros(2))
+    rw.reset(np.array([0.0, 1.0]))
     _walk(rw, [(0, 1)] * 299 + [(1, 1)])  # stands 3 s, then one step
     assert rw.terms.steps == pytest.approx(1.0)  # not 3.0
     _walk(rw, [(1, 0)] * 59 + [(1, 1)])  # a 0.6 s step is paid in full
@@ -186,7 +187,7 @@ def test_max_step_time_caps_a_long_footstep():
 def test_charge_open_footstep_makes_standing_pay_the_velocity_cost():
     for charge, expected_vel in ((False, 0.0), (True, 1.3 * 2.0)):
         rw = PaperReward(RewardConfig(charge_open_footstep=charge), target_speed=1.3, dt=DT)
-        rw.reset(np.array([1.0, 1.0]), np.zeros(2))
+        rw.reset(np.array([1.0, 1.0]))
         _walk(rw, [(1, 1)] * 200, vx=0.0)  # stands 2 s, never a new contact
         rw.finish()
         assert rw.terms.n_steps == 0 and rw.terms.steps == 0.0

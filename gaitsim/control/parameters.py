@@ -3,7 +3,7 @@
 The optimizer searches normalized values ``p``; all-ones is the nominal point of osim-rl and
 ``physical = offset + scale * p`` (angles in rad, gains in excitation per unit of the sensed signal).
 Bounds are on ``p`` and come from what each parameter means (see docs/controller.md); they contain the
-vector osim-rl ships for its 2D model (reference/controller/osim-rl_params_2D.txt), so that vector
+vector osim-rl ships for its 2D model (reference_data/controller/osim-rl_params_2D.txt), so that vector
 can be used as a CMA-ES start point.
 """
 

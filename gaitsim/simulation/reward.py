@@ -73,9 +73,8 @@ class PaperReward:
         self._pel_int = 0.0
         self._mul_int = 0.0
 
-    def reset(self, loads: np.ndarray, foot_x: np.ndarray) -> None:
-        """Start an episode; ``loads`` (2,) are the feet's vertical GRF in body weights (right, left),
-        ``foot_x`` (2,) their forward positions (m)."""
+    def reset(self, loads: np.ndarray) -> None:
+        """Start an episode; ``loads`` (2,) are the feet's vertical GRF in body weights (right, left)."""
         self.terms = RewardTerms()
         self._last_foot = -1
         self._reset_footstep()

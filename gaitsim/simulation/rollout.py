@@ -148,7 +148,7 @@ def run_episode(
     ctrl.reset(obs)
     u = ctrl.step(obs)
     ep.set_activation(u)
-    reward.reset(gm.foot_grf(ep.data)[:, 1] / bw, ep.foot_x())
+    reward.reset(gm.foot_grf(ep.data)[:, 1] / bw)
     if rec is not None:
         rec.record(ep, u)
     x0 = ep.forward_position
