@@ -74,6 +74,34 @@ class RewardConfig:
     charge_open_footstep: bool = False
 
 
+OBJECTIVE_KINDS = ("paper", "measures")
+
+
+@dataclass(frozen=True)
+class ObjectiveConfig:
+    """Which objective scores a walk; the weights of the measure-based one (docs/optimizer.md).
+
+    ``kind = "paper"``: the paper's Eq. (1) with the [reward] section. ``kind = "measures"``: a cost made of
+    named gait measures (SCONE's GaitMeasure + EffortMeasure + DofLimitMeasure + ReactionForceMeasure; Ong
+    et al. 2019), each logged; fitness = -cost.
+    """
+
+    kind: str = "paper"  #: "paper" or "measures"
+    w_fall: float = 1000.0  #: cost of losing the whole horizon to a fall (per fraction of it lost)
+    #: m/s; at free speed, footsteps slower than this are charged (SCONE's min_velocity)
+    min_speed: float = 1.0
+    speed_tolerance: float = 0.05  #: m/s; at a target speed, footstep speeds within +-this are free
+    w_speed: float = 500.0  #: per unit of the (bounded) footstep-speed error, time-weighted mean
+    w_effort: float = 10.0  #: per J/(kg m): muscle metabolic cost of transport (Umberger 2003/2010)
+    knee_limit: float = 0.0  #: deg of knee flexion below which a knee counts as hyperextended
+    w_knee: float = 0.1  #: per deg^2 of hyperextension beyond knee_limit, time mean over both knees
+    grf_limit: float = 1.5  #: body weights of vertical GRF per foot above which it is charged
+    w_grf: float = 10.0  #: per BW^2 of vertical GRF above grf_limit, time mean over both feet
+    heel_limit: float = -5.0  #: deg ankle dorsiflexion at foot strike below which a landing is toe-first
+    w_heel: float = 0.0  #: per deg^2 of plantarflexion beyond heel_limit at a foot strike, mean per strike
+    w_pelvis: float = 0.0  #: per rad^2 of pelvis tilt, time mean (trunk steadiness)
+
+
 @dataclass(frozen=True)
 class OptimizerConfig:
     """CMA-ES settings."""
@@ -85,12 +113,17 @@ class OptimizerConfig:
     sigma0: float = 0.3
     #: the random start is drawn uniformly from this central fraction of each parameter's bound range
     start_spread: float = 1.0
-    #: "random" = uniform random start within bounds (the paper: no prior); or a path to a solution file
+    #: "random" = uniform random start within bounds (the paper: no prior); "nominal" = nominal reflex gains
+    #: and osim-rl's walking initial state (the field's start); or a path to a solution file
     start: str = "random"
     #: evaluations per candidate, each from an initial state perturbed by `perturbation` (fraction of range);
     #: the candidate's fitness is the mean. 1 = a single unperturbed evaluation, as in the paper
     evaluations: int = 1
     perturbation: float = 0.02
+    #: relative SD of multiplicative excitation noise in the perturbed evaluations (0 = none)
+    excitation_noise: float = 0.0
+    #: N; each perturbed evaluation gets one pelvis push of this size (random sign and time); 0 = none
+    push_force: float = 0.0
     #: stop early after this many generations without a new best reward (0 = run all generations)
     patience: int = 0
 
@@ -104,6 +137,7 @@ class Scenario:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
+    objective: ObjectiveConfig = field(default_factory=ObjectiveConfig)
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
 
     def to_dict(self) -> dict[str, Any]:
@@ -130,6 +164,7 @@ _SECTIONS: dict[str, type] = {
     "controller": ControllerConfig,
     "task": TaskConfig,
     "reward": RewardConfig,
+    "objective": ObjectiveConfig,
     "optimizer": OptimizerConfig,
 }
 
@@ -180,6 +215,8 @@ def _validate(s: Scenario) -> None:
         (o.patience >= 0, "optimizer.patience must be >= 0"),
         (r.min_step_length >= 0, "reward.min_step_length must be >= 0 m"),
         (r.max_step_time >= 0, "reward.max_step_time must be >= 0 s"),
+        (s.objective.kind in OBJECTIVE_KINDS, f"objective.kind must be one of {', '.join(OBJECTIVE_KINDS)}"),
+        (s.objective.speed_tolerance >= 0, "objective.speed_tolerance must be >= 0 m/s"),
     ]
     for ok, message in checks:
         if not ok:

@@ -22,7 +22,7 @@ import numpy as np
 
 from gaitsim.atomic import write_bytes_atomic
 from gaitsim.errors import ConfigError, InputFileError
-from gaitsim.optimize.evaluate import Candidate, Evaluation, evaluate, perturbation_offsets
+from gaitsim.optimize.evaluate import Candidate, Evaluation, evaluate, generation_trials
 from gaitsim.optimize.space import SearchSpace
 from gaitsim.scenario import Scenario, scenario_from_toml
 
@@ -129,11 +129,11 @@ class Optimizer:
         """Sample one generation; returns the unit points and the candidates to evaluate."""
         zs = self.es.ask()
         span = self.space.init.upper - self.space.init.lower
-        offsets = perturbation_offsets(self.scenario, self.state.generation + 1, span)
+        trials = generation_trials(self.scenario, self.state.generation + 1, span)
         cands = []
         for z in zs:
             params, init = self.space.from_unit(z)
-            cands.append(Candidate(self.scenario, params, init, offsets))
+            cands.append(Candidate(self.scenario, params, init, trials))
         return zs, cands
 
     def tell(

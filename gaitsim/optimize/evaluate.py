@@ -3,7 +3,9 @@
 With ``optimizer.evaluations > 1`` a candidate walks several times from initial states perturbed by
 a generation-wide set of offsets (common random numbers: every candidate of a generation faces the
 same perturbations, so their ranking is fair) and scores the mean — a gait that survives only from
-one exact state is a lottery ticket, not a solution (FINDINGS: the dynamics are chaotic).
+one exact state is a lottery ticket, not a solution (FINDINGS: the dynamics are chaotic). The
+perturbed walks may also carry excitation noise and one pelvis push at a random time
+(``optimizer.excitation_noise``, ``optimizer.push_force``), the disturbances ``gaitsim robustness`` tests.
 """
 
 from __future__ import annotations
@@ -13,7 +15,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitsim.scenario import Scenario
+from gaitsim.simulation.perturbation import Perturbation, Push
 from gaitsim.simulation.rollout import run_episode
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One of a candidate's walks: an additive initial-state offset (12,) and the disturbances during it."""
+
+    offset: np.ndarray
+    perturbation: Perturbation | None = None
 
 
 @dataclass(frozen=True)
@@ -23,7 +34,7 @@ class Candidate:
     scenario: Scenario
     params: np.ndarray  #: (37,) controller parameters
     init_state: np.ndarray  #: (12,) initial-state values
-    offsets: np.ndarray  #: (evaluations, 12) additive initial-state perturbations (row 0 is zeros)
+    trials: tuple[Trial, ...]  #: the walks it is scored over (the first one unperturbed)
 
 
 @dataclass(frozen=True)
@@ -43,23 +54,42 @@ class Evaluation:
         return self.distance / self.duration if self.duration > 0 else 0.0
 
 
-def perturbation_offsets(
-    scenario: Scenario, generation: int, span: np.ndarray, *, seed_salt: int = 0
-) -> np.ndarray:
-    """Initial-state offsets shared by all candidates of ``generation`` (row 0: no perturbation)."""
-    n = scenario.optimizer.evaluations
-    offsets = np.zeros((n, span.size))
-    if n > 1:
-        rng = np.random.default_rng([scenario.optimizer.seed, generation, 7919 + seed_salt])
-        offsets[1:] = scenario.optimizer.perturbation * span * rng.uniform(-1, 1, size=(n - 1, span.size))
-    return offsets
+def generation_trials(scenario: Scenario, generation: int, span: np.ndarray) -> tuple[Trial, ...]:
+    """The walks every candidate of ``generation`` is scored over (common random numbers).
+
+    Trial 0 is unperturbed; each further trial starts from an initial state offset by up to
+    ``perturbation`` of each value's range ``span`` (12,) and, where configured, has excitation noise and
+    one push of ``push_force`` N (random sign) at a random time in the middle of the horizon.
+    """
+    o = scenario.optimizer
+    trials = [Trial(np.zeros(span.size))]
+    rng = np.random.default_rng([o.seed, generation, 7919])
+    horizon = scenario.task.duration
+    for _ in range(1, o.evaluations):
+        offset = o.perturbation * span * rng.uniform(-1, 1, size=span.size)
+        pushes: tuple[Push, ...] = ()
+        if o.push_force > 0.0:
+            sign = 1.0 if rng.random() < 0.5 else -1.0
+            pushes = (Push(time=float(rng.uniform(0.25, 0.75) * horizon), force=sign * o.push_force),)
+        perturbation = None
+        if pushes or o.excitation_noise > 0.0:
+            perturbation = Perturbation(
+                excitation_noise=o.excitation_noise, pushes=pushes, seed=int(rng.integers(2**31))
+            )
+        trials.append(Trial(offset, perturbation))
+    return tuple(trials)
 
 
 def evaluate(candidate: Candidate) -> Evaluation:
     """Walk ``candidate`` once per offset row; return the mean reward and diagnostics."""
     outs = [
-        run_episode(candidate.scenario, candidate.params, candidate.init_state + off)
-        for off in candidate.offsets
+        run_episode(
+            candidate.scenario,
+            candidate.params,
+            candidate.init_state + trial.offset,
+            perturbation=trial.perturbation,
+        )
+        for trial in candidate.trials
     ]
     n = len(outs)
     keys = outs[0].weighted.keys()
@@ -67,7 +97,7 @@ def evaluate(candidate: Candidate) -> Evaluation:
         reward=float(sum(o.reward for o in outs) / n),
         duration=float(sum(o.duration for o in outs) / n),
         distance=float(sum(o.distance for o in outs) / n),
-        n_steps=float(sum(o.terms.n_steps for o in outs) / n),
+        n_steps=float(sum(o.n_steps for o in outs) / n),
         falls=sum(o.fell for o in outs),
         components={k: float(sum(o.weighted[k] for o in outs) / n) for k in keys},
         fall_reason=outs[0].fall_reason,

@@ -15,6 +15,7 @@ import numpy as np
 import gaitsim
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
+from gaitsim.optimize.space import nominal_start
 from gaitsim.results import Results, read_results, write_results
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.replay import outcome_to_results
@@ -31,6 +32,16 @@ def load_start(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """(params, init_state) of a solution or results file, for ``--init``."""
     res = read_results(path)
     return res.params, res.init_state
+
+
+def start_point(start: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """``optimizer.start`` -> (params, init_state): None for "random", the field's start for "nominal"
+    (:func:`gaitsim.optimize.space.nominal_start`), else a solution file's values."""
+    if start == "random":
+        return None
+    if start == "nominal":
+        return nominal_start()
+    return load_start(start)
 
 
 def optimize_to_results(
@@ -58,7 +69,7 @@ def optimize_to_results(
                 "or delete it to start over",
                 ckpt,
             )
-        start = None if scenario.optimizer.start == "random" else load_start(scenario.optimizer.start)
+        start = start_point(scenario.optimizer.start)
         opt = Optimizer(scenario, start=start)
     if on_start is not None:
         on_start(opt)

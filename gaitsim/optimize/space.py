@@ -13,6 +13,7 @@ import numpy as np
 
 from gaitsim.control import CONTROL_PARAMS
 from gaitsim.params import ParamTable
+from gaitsim.paths import reference_file
 from gaitsim.simulation.initial_state import INIT_STATE_PARAMS
 
 N_CONTROL = len(CONTROL_PARAMS)
@@ -55,3 +56,13 @@ class SearchSpace:
     def contains(self, params: np.ndarray, init_state: np.ndarray) -> bool:
         z = self.to_unit(params, init_state)
         return bool(np.all(z >= 0.0) and np.all(z <= 1.0))
+
+
+def nominal_start() -> tuple[np.ndarray, np.ndarray]:
+    """The field's start: nominal reflex gains (all ones, osim-rl's hand-tuned point) and osim-rl's 2D
+    walking initial state (1.7 m/s, mid-stride; reference_data/controller/osim-rl_init_pose_2D.txt)."""
+    path = reference_file("controller", "osim-rl_init_pose_2D.txt")
+    init = np.loadtxt(path, usecols=1)
+    if init.shape != (N_INIT,):
+        raise ValueError(f"{path}: expected {N_INIT} initial-state values, got {init.shape}")
+    return CONTROL_PARAMS.nominal.copy(), init

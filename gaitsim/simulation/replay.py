@@ -41,7 +41,7 @@ def outcome_to_results(
             events[f"foot_off_{side}"] = offs
     provenance = {**(provenance or {}), "model_sha256": model_fingerprint(scenario)}
     reward = dict(outcome.weighted)
-    reward.update({f"raw_{k}": v for k, v in outcome.terms.as_dict().items()})
+    reward.update({f"raw_{k}": v for k, v in outcome.terms.items()})
     reward["total"] = outcome.reward
     return Results(
         scenario_toml=scenario.to_toml(),

@@ -18,7 +18,8 @@ from gaitsim.control import ReflexController, SensorAdapter
 from gaitsim.model import COORDINATES, GaitModel, build_model
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.episode import Episode
-from gaitsim.simulation.reward import PaperReward, RewardTerms
+from gaitsim.simulation.objectives import make_objective
+from gaitsim.simulation.perturbation import Disturber, Perturbation
 from gaitsim.simulation.trajectory import Trajectory
 
 
@@ -59,9 +60,10 @@ def _thread_data(gm: GaitModel) -> mujoco.MjData:
 class EpisodeOutcome:
     """What one walk achieved."""
 
-    reward: float
-    terms: RewardTerms
-    weighted: dict[str, float]
+    reward: float  #: fitness (higher is better): the paper's reward, or minus the measures' cost
+    terms: dict[str, float]  #: unweighted objective terms
+    weighted: dict[str, float]  #: signed weighted terms; they sum to ``reward``
+    n_steps: int  #: completed footsteps
     duration: float  #: s simulated before the end or the fall
     distance: float  #: m, forward displacement of the pelvis
     fell: bool
@@ -123,11 +125,12 @@ def run_episode(
     record: bool = False,
     duration: float | None = None,
     gm: GaitModel | None = None,
+    perturbation: Perturbation | None = None,
 ) -> EpisodeOutcome:
     """Simulate one walk of ``scenario`` with controller ``params`` (37,) from ``init_state`` (12,).
 
-    ``duration`` overrides the scenario's horizon (s). Deterministic: the same inputs give the same
-    outcome bit for bit.
+    ``duration`` overrides the scenario's horizon (s); ``perturbation`` adds excitation noise and pelvis
+    pushes. Deterministic: the same inputs give the same outcome bit for bit.
     """
     # The process-wide model comes with one reusable MjData per thread (Episode.reset clears it).
     data = None if gm is not None else _thread_data(gm := model_for(scenario))
@@ -138,8 +141,10 @@ def run_episode(
     ctrl = ReflexController(
         np.asarray(params, dtype=float), delays=scenario.controller.delays, control_dt=ep.control_dt
     )
-    reward = PaperReward(scenario.reward, target_speed=task.target_speed, dt=ep.control_dt)
-    bw = gm.body_weight
+    objective = make_objective(scenario, dt=ep.control_dt, horizon=horizon, gait_model=gm)
+    disturb = None
+    if perturbation is not None and perturbation.active:
+        disturb = Disturber(perturbation, model=gm.model, control_dt=ep.control_dt)
     n_steps = int(round(horizon / ep.control_dt))
     rec = _Recorder(n_steps + 1, gm) if record else None
 
@@ -148,43 +153,39 @@ def run_episode(
     ctrl.reset(obs)
     u = ctrl.step(obs)
     ep.set_activation(u)
-    reward.reset(gm.foot_grf(ep.data)[:, 1] / bw)
+    objective.start(ep, obs)
     if rec is not None:
         rec.record(ep, u)
     x0 = ep.forward_position
 
     reason: str | None = None
-    for _ in range(n_steps):
+    for k in range(n_steps):
+        if disturb is not None:
+            u = disturb.excitation(u)
+            disturb.apply_forces(ep.data, k)
         reason = ep.step(u)
         if reason is not None:
             break
         obs = adapter.read(ep.data)
-        reward.update(
-            time=ep.time,
-            forward_velocity=obs.forward_velocity,
-            pelvis_tilt=obs.theta,  # = -pelvis_tilt; only its square enters J_pel
-            excitation=u,
-            loads=obs.load,
-            foot_x=ep.foot_x(),
-        )
+        objective.update(ep, obs, u)
         u = ctrl.step(obs)
         if rec is not None:
             rec.record(ep, u)
 
-    reward.finish()
     survived = ep.time if reason is None else ep.time - ep.control_dt
+    objective.finish(survived)
     distance = ep.forward_position - x0
     if not np.isfinite(distance):
         distance = 0.0
-    free = task.free_speed
     return EpisodeOutcome(
-        reward=reward.total(free_speed=free),
-        terms=reward.terms,
-        weighted=reward.terms.weighted(scenario.reward, free_speed=free),
+        reward=objective.total(),
+        terms=objective.raw(),
+        weighted=objective.weighted(),
+        n_steps=objective.n_steps,
         duration=survived,
         distance=float(distance),
         fell=reason is not None,
         fall_reason=reason or "",
-        step_times=list(reward.step_times),
+        step_times=list(objective.step_times),
         trajectory=rec.trajectory() if rec is not None else None,
     )

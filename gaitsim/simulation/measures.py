@@ -1,0 +1,151 @@
+"""The measure-based objective: a walk's cost as named gait measures, each logged (SCONE's composite measure).
+
+    cost = w_fall·fall + w_speed·speed + w_effort·effort + w_knee·knee + w_grf·grf + w_heel·heel
+           + w_pelvis·pelvis
+
+* ``fall``: fraction of the horizon lost to a fall (0 for a full walk);
+* ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / SPEED_SCALE)²)``, ``e`` the
+  footstep's speed outside the window (m/s); the window is ``target ± speed_tolerance``, or
+  ``[min_speed, ∞)`` at free speed; a footstep's speed is the pelvis displacement between two foot strikes
+  over their interval. Bounded at 1 per second so that stumbling on is never charged more than falling
+  (with ``w_speed <= w_fall``);
+* ``effort``: muscle metabolic energy per kg body mass per metre walked, J/(kg·m) (:mod:`energetics`); the
+  distance is floored at 1 m so a fall on the spot does not look cheap per metre;
+* ``knee``: time mean over both knees of the squared hyperextension beyond ``knee_limit`` (deg²);
+* ``grf``: time mean over both feet of the squared vertical GRF above ``grf_limit`` (BW²);
+* ``heel``: mean over foot strikes of the squared ankle plantarflexion beyond ``heel_limit`` (deg²): a
+  toe-first landing is charged;
+* ``pelvis``: time mean of the squared pelvis tilt (rad²).
+
+Time means are taken over the whole horizon, so time not walked (after a fall) counts as zero in them and is
+charged by ``fall`` instead. A foot strike is a foot's load rising above the controller's contact
+threshold after at least ``gaitsim.contact.MIN_SWING_S`` unloaded (bounces of one landing are not steps).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gaitsim.contact import CONTACT_LOAD, MIN_SWING_S
+from gaitsim.control.observation import Observation
+from gaitsim.scenario import ObjectiveConfig
+from gaitsim.simulation.energetics import MuscleEnergetics
+
+_RAD2DEG = 180.0 / math.pi
+SPEED_SCALE = 0.5  #: m/s of footstep speed error at which the speed measure saturates
+TERMS = ("fall", "speed", "effort", "knee", "grf", "heel", "pelvis")
+
+
+class GaitMeasures:
+    """Accumulates the measures one control step at a time; :meth:`weighted` sums to :meth:`total`."""
+
+    def __init__(
+        self, cfg: ObjectiveConfig, *, target_speed: float, dt: float, horizon: float, gait_model
+    ) -> None:
+        self.cfg = cfg
+        self.target_speed = float(target_speed)
+        self.dt = float(dt)
+        self.horizon = float(horizon)
+        self.body_mass = float(gait_model.body_mass)
+        self.energetics = MuscleEnergetics(gait_model.muscles)
+        self.step_times: list[float] = []
+
+    def reset(self, obs: Observation, *, forward_position: float) -> None:
+        self._contact = [obs.load[0] > CONTACT_LOAD, obs.load[1] > CONTACT_LOAD]
+        self._unloaded_since = [-math.inf, -math.inf]
+        self._last_strike: tuple[float, float] | None = None  # (time, pelvis x)
+        self._x0 = forward_position
+        self._x = forward_position
+        self._time = 0.0
+        self.step_times = []
+        self._speed_sum = 0.0  # sum over footsteps of squared excess * footstep time
+        self._energy = 0.0  # J
+        self._knee = self._grf = self._pelvis = 0.0  # integrals (unit^2 * s)
+        self._heel_sum = 0.0
+        self._strikes = 0
+        self._survived = 0.0
+
+    def update(self, obs: Observation, excitation: np.ndarray, activation: np.ndarray, x: float) -> None:
+        """Account one survived control step; ``x`` is the pelvis forward position (m)."""
+        cfg, dt = self.cfg, self.dt
+        self._time += dt
+        t = self._time
+        self._x = x
+        self._energy += dt * self.energetics.power(
+            excitation, activation, obs.muscle_length, obs.muscle_velocity, obs.muscle_force
+        )
+        for leg in (0, 1):
+            # knee flexion (deg, + flexion) = pi - phi_knee
+            hyper = cfg.knee_limit - (math.pi - obs.phi_knee[leg]) * _RAD2DEG
+            if hyper > 0.0:
+                self._knee += hyper * hyper * dt
+            load = obs.load[leg]
+            over = load - cfg.grf_limit
+            if over > 0.0:
+                self._grf += over * over * dt
+            now = load > CONTACT_LOAD
+            if now and not self._contact[leg] and t - self._unloaded_since[leg] >= MIN_SWING_S:
+                self._strike(leg, obs, t, x)
+            if self._contact[leg] and not now:
+                self._unloaded_since[leg] = t
+            self._contact[leg] = now
+        self._pelvis += obs.theta * obs.theta * dt
+
+    def _strike(self, leg: int, obs: Observation, t: float, x: float) -> None:
+        cfg = self.cfg
+        # ankle dorsiflexion (deg, + dorsi) = pi/2 - phi_ankle
+        plantar = cfg.heel_limit - (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG
+        self._heel_sum += plantar * plantar if plantar > 0.0 else 0.0
+        self._strikes += 1
+        if self._last_strike is not None and t > self._last_strike[0]:  # both feet in one step: one strike
+            t0, x0 = self._last_strike
+            step_time = t - t0
+            v = (x - x0) / step_time
+            if self.target_speed > 0.0:
+                excess = max(abs(v - self.target_speed) - cfg.speed_tolerance, 0.0)
+            else:
+                excess = max(cfg.min_speed - v, 0.0)
+            self._speed_sum += min(1.0, (excess / SPEED_SCALE) ** 2) * step_time
+        self._last_strike = (t, x)
+        self.step_times.append(t)
+
+    def finish(self, survived: float) -> None:
+        self._survived = float(survived)
+
+    # -- results ----------------------------------------------------------------------------------
+    @property
+    def n_steps(self) -> int:
+        return max(self._strikes - 1, 0)
+
+    def raw(self) -> dict[str, float]:
+        """Unweighted measures (units in the module docstring)."""
+        T = self.horizon
+        distance = self._x - self._x0
+        return {
+            "fall": max(0.0, 1.0 - self._survived / T),
+            "speed": self._speed_sum / T,
+            "effort": self._energy / (self.body_mass * max(distance, 1.0)),
+            "knee": self._knee / T,
+            "grf": self._grf / T,
+            "heel": self._heel_sum / self._strikes if self._strikes else 0.0,
+            "pelvis": self._pelvis / T,
+        }
+
+    def weighted(self) -> dict[str, float]:
+        """Signed contributions to the fitness (-w·measure); they sum to :meth:`total`."""
+        c = self.cfg
+        w = {
+            "fall": c.w_fall,
+            "speed": c.w_speed,
+            "effort": c.w_effort,
+            "knee": c.w_knee,
+            "grf": c.w_grf,
+            "heel": c.w_heel,
+            "pelvis": c.w_pelvis,
+        }
+        return {k: -w[k] * v for k, v in self.raw().items()}
+
+    def total(self) -> float:
+        return sum(self.weighted().values())

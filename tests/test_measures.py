@@ -1,0 +1,144 @@
+"""The measure-based objective: every term recomputed independently from a recorded walk.
+
+The walk is the shipped free-speed solution replayed for a few seconds under the measures objective. Each
+term is rebuilt here from the recorded time series alone (pelvis position, joint angles, GRF, excitations,
+activations, muscle forces) — for the effort, muscle lengths and velocities come from MuJoCo's forward
+kinematics of the recorded state, not from the rollout loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from gaitsim.contact import CONTACT_LOAD, MIN_SWING_S
+from gaitsim.model import COORDINATES
+from gaitsim.paths import reference_file
+from gaitsim.results import read_results
+from gaitsim.scenario import scenario_from_toml
+from gaitsim.simulation.energetics import MuscleEnergetics
+from gaitsim.simulation.measures import SPEED_SCALE
+from gaitsim.simulation.rollout import model_for, run_episode
+
+HORIZON = 4.0
+
+
+@pytest.fixture(scope="module")
+def walk():
+    src = read_results(reference_file("solutions", "free_speed.h5"))
+    scenario = scenario_from_toml(src.scenario_toml).replace(
+        task={"duration": HORIZON},
+        objective={"kind": "measures", "w_heel": 0.3, "w_pelvis": 2.0, "min_speed": 1.2, "grf_limit": 1.0},
+    )
+    out = run_episode(scenario, src.params, src.init_state, record=True)
+    assert not out.fell
+    return scenario, out
+
+
+def _strikes(time, load):
+    """Indices of foot strikes: load above threshold after >= MIN_SWING_S unloaded (by hand)."""
+    idx, unloaded_since, was = [], -math.inf, load[0] > CONTACT_LOAD
+    for k in range(1, len(time)):
+        now = load[k] > CONTACT_LOAD
+        if now and not was and time[k] - unloaded_since >= MIN_SWING_S:
+            idx.append(k)
+        if was and not now:
+            unloaded_since = time[k]
+        was = now
+    return idx
+
+
+def test_weighted_terms_are_the_fitness(walk):
+    scenario, out = walk
+    assert sum(out.weighted.values()) == pytest.approx(out.reward, abs=1e-12)
+    c = scenario.objective
+    assert out.weighted["knee"] == pytest.approx(-c.w_knee * out.terms["knee"])
+
+
+def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
+    scenario, out = walk
+    c, tr = scenario.objective, out.trajectory
+    gm = model_for(scenario)
+    t = tr.time
+    dt = t[1] - t[0]
+    angles = tr.clinical_angles()
+    load = tr.grf[:, :, 1] / gm.body_weight  # (T, 2)
+    rows = slice(1, None)  # row 0 is the initial state, before the first control step
+    assert out.terms["fall"] == 0.0
+    knee = sum(
+        float(np.sum(np.maximum(c.knee_limit - angles[f"knee_{s}"][rows], 0.0) ** 2) * dt) for s in "rl"
+    )
+    assert out.terms["knee"] == pytest.approx(knee / HORIZON, rel=1e-9)
+    grf = float(np.sum(np.maximum(load[rows] - c.grf_limit, 0.0) ** 2) * dt)
+    assert grf > 0  # the low grf_limit makes this term non-trivial
+    assert out.terms["grf"] == pytest.approx(grf / HORIZON, rel=1e-9)
+    tilt = np.radians(angles["pelvis_tilt"][rows])
+    assert out.terms["pelvis"] == pytest.approx(float(np.sum(tilt**2) * dt) / HORIZON, rel=1e-9)
+    x = tr.qpos[:, COORDINATES.index("pelvis_tx")]
+    strikes = sorted((k, s) for i, s in enumerate("rl") for k in _strikes(t, load[:, i]))
+    heel = [max(c.heel_limit - angles[f"ankle_{s}"][k], 0.0) ** 2 for k, s in strikes]
+    assert out.terms["heel"] == pytest.approx(float(np.mean(heel)), rel=1e-9)
+    speed = 0.0
+    for (k0, _), (k1, _) in zip(strikes[:-1], strikes[1:], strict=True):
+        if k1 == k0:  # both feet in one control step: one strike for the speed measure
+            continue
+        v = (x[k1] - x[k0]) / (t[k1] - t[k0])
+        speed += min(1.0, (max(c.min_speed - v, 0.0) / SPEED_SCALE) ** 2) * (t[k1] - t[k0])
+    assert speed > 0  # the 0.77 m/s walk is below the 1.2 m/s minimum
+    assert out.terms["speed"] == pytest.approx(speed / HORIZON, rel=1e-9)
+    assert out.n_steps == len(strikes) - 1
+
+
+def test_effort_recomputed_from_forward_kinematics(walk):
+    scenario, out = walk
+    tr = out.trajectory
+    gm = model_for(scenario)
+    x = tr.qpos[:, COORDINATES.index("pelvis_tx")]
+    m, d = gm.model, mujoco.MjData(gm.model)
+    qa = [gm.qpos_adr[c] for c in COORDINATES]  # trajectory columns -> model qpos/qvel addresses
+    va = [gm.qvel_adr[c] for c in COORDINATES]
+    lslack = np.array([mu.lslack for mu in gm.muscles])
+    lopt = np.array([mu.lopt for mu in gm.muscles])
+    fmax = np.array([mu.fmax for mu in gm.muscles])
+    cos_pen = np.cos([mu.pennation for mu in gm.muscles])
+    en = MuscleEnergetics(gm.muscles)
+    dt = tr.time[1] - tr.time[0]
+    energy = 0.0
+    for k in range(1, len(tr.time)):
+        d.qpos[qa] = tr.qpos[k]
+        d.qvel[va] = tr.qvel[k]
+        d.act[:] = tr.activation[k]
+        mujoco.mj_forward(m, d)
+        length = (d.actuator_length - lslack) / lopt
+        velocity = d.actuator_velocity / lopt
+        force = tr.force[k] / (fmax * cos_pen)  # recorded tension along the tendon -> fibre force / Fmax
+        # the excitation applied during step k is the one the controller issued after step k-1
+        energy += dt * en.power(tr.excitation[k - 1], tr.activation[k], length, velocity, force)
+    distance = x[-1] - x[0]
+    assert distance > 1.0
+    # MuJoCo's actuator_length/velocity/force after mj_step belong to the state before its last 2.5 ms
+    # substep (the rollout reads them there); the recomputation uses the recorded end-of-step state
+    assert out.terms["effort"] == pytest.approx(energy / (gm.body_mass * distance), rel=0.03)
+    # a walking human spends ~2-4 J/(kg m) in total; this slow, co-contracted gait costs more, not less
+    assert 1.0 < out.terms["effort"] < 30.0
+
+
+def test_energetics_by_hand_for_one_muscle_state():
+    """Umberger 2003 rates for an isometric soleus at full activation, computed on paper."""
+    gm = model_for(scenario_from_toml(""))
+    en = MuscleEnergetics(gm.muscles)
+    n = len(gm.muscles)
+    i = [mu.name for mu in gm.muscles].index("soleus_r")
+    u = np.full(n, 0.0)
+    a = np.full(n, 0.0)
+    u[i] = a[i] = 1.0
+    zeros = np.zeros(n)
+    p = en.power(u, a, np.ones(n), zeros, zeros)
+    sol = gm.muscles[i]
+    mass_sol = sol.fmax_nominal / 0.25e6 * 1059.7 * sol.lopt
+    # soleus: 20 % fast twitch -> h_AM = (128*0.2 + 25) * 1.5 W/kg; the other 17 muscles: 1 W/kg floor
+    expected = mass_sol * (128 * 0.2 + 25) * 1.5 + float(np.sum(en.mass)) - mass_sol
+    assert p == pytest.approx(expected, rel=1e-12)
