@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 from gaitsim.errors import ConfigError
-from gaitsim.model.mjcf import DEFAULT_TIMESTEP, ActuatorSpec, build_mjcf
+from gaitsim.model.mjcf import DEFAULT_TIMESTEP, MUSCLE_MODELS, ActuatorSpec, build_mjcf
 from gaitsim.model.names import COORDINATES, MUSCLE_NAMES, SIDES
 from gaitsim.model.tables import fitted_tables, osim_muscle
 from gaitsim.model.weakness import resolve_weakness
@@ -79,7 +79,9 @@ class GaitModel:
 
     ``model`` is the ``mujoco.MjModel`` (x forward, y up, gravity -y); ``muscles`` the muscle parameters in
     actuator order; ``body_mass`` kg, ``body_weight`` N; ``qpos_adr``/``qvel_adr`` map coordinate names to
-    indices into ``data.qpos``/``data.qvel`` (OpenSim values and signs).
+    indices into ``data.qpos``/``data.qvel`` (OpenSim values and signs). ``muscle_model`` is ``"rigid"``
+    (MuJoCo's muscles) or ``"compliant"`` (force actuators whose ``ctrl`` is the tendon force computed by
+    :class:`gaitsim.model.compliant.CompliantMuscles` every physics step).
     """
 
     model: mujoco.MjModel
@@ -92,6 +94,7 @@ class GaitModel:
     _grf_adr: np.ndarray
     _sphere_geoms: np.ndarray
     _sphere_radii: np.ndarray
+    muscle_model: str = "rigid"
 
     def foot_grf(self, data: mujoco.MjData) -> np.ndarray:
         """Force (N) of the ground on each foot, shape (2, 2): rows (right, left), cols (fore-aft +x, up +y).
@@ -111,22 +114,37 @@ def _compiled(mjcf: str) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(mjcf)
 
 
-def build_model(weakness: Mapping[str, float] | None = None, *, timestep: float | None = None) -> GaitModel:
+def build_model(
+    weakness: Mapping[str, float] | None = None,
+    *,
+    timestep: float | None = None,
+    muscle_model: str = "rigid",
+) -> GaitModel:
     """Build and compile the 9-DoF, 18-muscle model.
 
     ``weakness`` maps muscle names (``"soleus_r"``) or paper abbreviations (``"SOL"``, both legs) to factors
-    in (0, 1] on maximum isometric force. ``timestep`` in s (default :data:`DEFAULT_TIMESTEP`). Raises
-    :class:`ConfigError` for bad weakness or timestep. Each call returns a fresh ``MjModel``.
+    in (0, 1] on maximum isometric force. ``timestep`` in s (default :data:`DEFAULT_TIMESTEP`).
+    ``muscle_model`` ``"rigid"`` (default) or ``"compliant"`` (docs/model.md, Compliant tendons). Raises
+    :class:`ConfigError` for bad weakness, timestep or muscle model. Each call returns a fresh ``MjModel``.
     """
     dt = DEFAULT_TIMESTEP if timestep is None else float(timestep)
     if not 0.0 < dt <= 0.02 or not math.isfinite(dt):
         raise ConfigError(f"timestep must be in (0, 0.02] s, got {timestep!r}")
-    return assemble(muscle_specs(weakness), timestep=dt)
+    if muscle_model not in MUSCLE_MODELS:
+        raise ConfigError(f"muscle model must be one of {', '.join(MUSCLE_MODELS)}, got {muscle_model!r}")
+    return assemble(muscle_specs(weakness), timestep=dt, muscle_model=muscle_model)
 
 
-def assemble(muscles: tuple[MuscleSpec, ...], *, timestep: float, fitted: Mapping | None = None) -> GaitModel:
+def assemble(
+    muscles: tuple[MuscleSpec, ...],
+    *,
+    timestep: float,
+    fitted: Mapping | None = None,
+    muscle_model: str = "rigid",
+) -> GaitModel:
     """Compile the model for given muscles; ``fitted`` overrides the shipped fitted table (fitting tools)."""
-    mjcf = build_mjcf([_actuator_spec(s, fitted) for s in muscles], timestep=timestep, fitted=fitted)
+    actuators = [_actuator_spec(s, fitted) for s in muscles]
+    mjcf = build_mjcf(actuators, timestep=timestep, fitted=fitted, muscle_model=muscle_model)
     model = copy.copy(_compiled(mjcf))
     body_mass = float(sum(model.body_mass))
     gravity = float(np.linalg.norm(model.opt.gravity))
@@ -147,4 +165,5 @@ def assemble(muscles: tuple[MuscleSpec, ...], *, timestep: float, fitted: Mappin
         _grf_adr=grf_adr,
         _sphere_geoms=np.array(spheres, dtype=int),
         _sphere_radii=model.geom_size[spheres, 0].copy(),
+        muscle_model=muscle_model,
     )

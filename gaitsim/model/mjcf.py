@@ -160,6 +160,23 @@ def muscle_actuator_element(spec: ActuatorSpec) -> str:
     )
 
 
+def force_actuator_element(spec: ActuatorSpec) -> str:
+    """A plain tendon-force actuator for the compliant-tendon muscles (gaitsim.model.compliant).
+
+    ``ctrl`` is the tendon tension in N (>= 0); gain -1 makes ``actuator_force = -ctrl``, the same sign as
+    MuJoCo's muscles (pulling shortens the tendon), so every reader of ``actuator_force`` sees tendon force.
+    """
+    return _element(
+        "general",
+        {"name": spec.name, "tendon": spec.name, "gainprm": -1, "ctrllimited": "false"},
+    )
+
+
+#: Muscle models the builder knows: MuJoCo's rigid-tendon muscle, or a force actuator driven by
+#: gaitsim.model.compliant (compliant tendon, integrated outside MuJoCo at the physics step).
+MUSCLE_MODELS = ("rigid", "compliant")
+
+
 def grf_sensor_element(side: str) -> str:
     """Net contact force on one foot (all its spheres against the floor), computed in C."""
     return _element(
@@ -285,8 +302,20 @@ def mirrored(pos: Sequence[float]) -> list[float]:
     return [pos[0], pos[1], -pos[2]]
 
 
-def build_mjcf(actuators: Sequence[ActuatorSpec], *, timestep: float, fitted: Mapping | None = None) -> str:
-    """The complete MJCF document; ``actuators`` in actuator order; ``fitted`` overrides the shipped table."""
+def build_mjcf(
+    actuators: Sequence[ActuatorSpec],
+    *,
+    timestep: float,
+    fitted: Mapping | None = None,
+    muscle_model: str = "rigid",
+) -> str:
+    """The complete MJCF document; ``actuators`` in actuator order; ``fitted`` overrides the shipped table.
+
+    ``muscle_model`` (one of :data:`MUSCLE_MODELS`) only changes the actuator elements.
+    """
+    if muscle_model not in MUSCLE_MODELS:
+        raise ValueError(f"muscle_model must be one of {MUSCLE_MODELS}, got {muscle_model!r}")
+    actuator = muscle_actuator_element if muscle_model == "rigid" else force_actuator_element
     fitted = fitted_tables() if fitted is None else fitted
     place = placements()
     parts = _path_parts(fitted["muscle_paths"])
@@ -328,7 +357,7 @@ def build_mjcf(actuators: Sequence[ActuatorSpec], *, timestep: float, fitted: Ma
             ],
         ),
         _section("tendon", tendons + limits),
-        _section("actuator", [muscle_actuator_element(a) for a in actuators]),
+        _section("actuator", [actuator(a) for a in actuators]),
         _section("sensor", [grf_sensor_element(s) for s in SIDES]),
     ]
     return '<mujoco model="gait9dof18musc">\n' + "\n".join(sections) + "\n</mujoco>\n"
