@@ -1,0 +1,55 @@
+"""The human-likeness checks against walks whose figures are known by construction or measured elsewhere."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import synthetic_walk as sw
+from typer.testing import CliRunner
+
+from gaitsim.analysis import load_cycles
+from gaitsim.analysis.human_likeness import assess_human_likeness
+from gaitsim.paths import reference_file
+from gaitsim_cli.app import app
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    path = sw.write(tmp_path_factory.mktemp("hl") / "synthetic.h5")
+    return path, assess_human_likeness(load_cycles(path))
+
+
+def test_figures_of_the_analytic_walk(synthetic):
+    _, h = synthetic
+    for side in ("r", "l"):
+        q = h.sides[side]
+        assert q.cycles >= 3
+        assert q.cadence == pytest.approx(120.0, rel=1e-6)  # 1 s strides
+        assert q.toe_off_pct == pytest.approx(60.0, abs=0.5)
+        # knee = 30 - 28 cos(2 pi x - 0.5) rises over stance after 8 %: its stance minimum is at 10 %
+        assert q.stance_knee_min == pytest.approx(30 - 28 * math.cos(0.2 * math.pi - 0.5), abs=1e-6)
+        assert q.ankle_at_contact == pytest.approx(2.0, abs=1e-6)  # 2 + 10 sin(0): heel first
+        assert q.heel_first_pct == 100.0
+        assert q.hip_range == pytest.approx(50.0, abs=0.1)  # 10 + 25 cos: 50 deg peak to peak
+        assert q.vgrf_max == pytest.approx(1.2, abs=0.01)  # one half-sine hump of 1.2 BW ...
+    words = " ".join(h.misses)
+    assert "vGRF" in words  # ... has no mid-stance dip: flagged
+    assert "cadence" not in words and "heel-first" not in words and "stance knee" not in words
+
+
+def test_the_shipped_walk_is_not_human_like_for_the_reasons_measured():
+    """The issue's own measurements of free_speed.h5 (independent checker: 0.77 m/s, knee -20 deg...)."""
+    res = CliRunner().invoke(
+        app, ["quality", str(reference_file("solutions", "free_speed.h5")), "--duration", "12", "--json"]
+    )
+    assert res.exit_code == 1  # not human-like
+    h = json.loads(res.output)
+    for q in h["sides"].values():
+        assert q["stance_knee_min"] < -14  # hyperextended, resting on the knee limit
+        assert q["heel_first_pct"] < 20  # toe-first landings
+        assert 55 < q["cadence"] < 70  # 63 steps/min
+        assert q["hip_range"] > 65  # 72 deg
+        assert q["solgas_late_pct"] == 0  # no push-off
+    assert 0.7 < h["speed"] < 0.85
