@@ -87,7 +87,7 @@ def test_excitation_panels_show_normal_emg_windows():
     assert bars(by_key["SOL"]) == [(7.0, 51.0)]
     assert bars(by_key["TA"]) == [(0.0, 13.0), (56.0, 100.0)]
     assert bars(by_key["GAS"]) == []
-    assert by_key["SOL"].get_ylabel() == "excitation (0\u20131)"
+    assert by_key["SOL"].get_ylabel() == "excitation or EMG (0\u20131)"
 
 
 def test_walk_against_itself_as_subject_compares_perfectly(walk):

@@ -33,6 +33,8 @@ SECTION_IDS = (
     "convergence",
     "model",
 )
+#: Without a simulation there is no convergence and no model animation.
+SUBJECT_SECTION_IDS = SECTION_IDS[:-2]
 #: Page 1 header, inputs, spatiotemporal; 2 kinematics + GRF; 3 excitations; 4 comparison, scores,
 #: convergence; 5 the model (see gaitsim.report.pdf packing).
 EXPECTED_PAGES = 5

@@ -15,6 +15,7 @@ from gaitsim.report import write_built
 from gaitsim.report.content import build_report
 from gaitsim.report.figures import LEGEND_CHAR_IN, LEGEND_HANDLE_IN, legend_columns
 from gaitsim.results import write_results
+from tests.test_report_render import SUBJECT_SECTION_IDS
 
 PIG = Path(__file__).parent / "data" / "c3d" / "PiG_Motion-FlatFoot-Full.c3d"
 
@@ -31,16 +32,7 @@ def test_a_lone_lab_file_is_a_subject_report_with_its_own_speed_matched_norm(sub
     assert header["Normative reference"].startswith("Schwartz 2008 Free")
     assert "leg length 0.80 m" in header["Normative reference"]
     assert header["Simulation"] == "none (measured data only)"
-    ids = [s.id for s in subject_report.sections]
-    assert ids == [
-        "inputs",
-        "spatiotemporal",
-        "kinematics",
-        "kinetics",
-        "excitations",
-        "comparison",
-        "scores",
-    ]
+    assert tuple(s.id for s in subject_report.sections) == SUBJECT_SECTION_IDS
 
 
 def test_normal_spatiotemporal_column_is_filled_for_the_subjects_leg_length(subject_report):
