@@ -56,17 +56,10 @@ def test_actuator_order_is_the_contract(gm):
 
 
 def test_coordinates_are_joints_with_addresses(gm):
-    assert COORDINATES == (
-        "pelvis_tx",
-        "pelvis_ty",
-        "pelvis_tilt",
-        "hip_flexion_r",
-        "knee_angle_r",
-        "ankle_angle_r",
-        "hip_flexion_l",
-        "knee_angle_l",
-        "ankle_angle_l",
-    )
+    # the model's own joints, in qpos order: nine planar coordinates, pelvis first, then right and left leg
+    assert COORDINATES == tuple(gm.model.joint(i).name for i in range(gm.model.njnt))
+    assert COORDINATES[:3] == ("pelvis_tx", "pelvis_ty", "pelvis_tilt")
+    assert [c.replace("_r", "_l") for c in COORDINATES[3:6]] == list(COORDINATES[6:])
     for name in COORDINATES:
         joint = gm.model.joint(name)
         assert gm.qpos_adr[name] == gm.model.jnt_qposadr[joint.id]

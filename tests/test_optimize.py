@@ -70,13 +70,16 @@ def test_process_pool_matches_inline():
 THREADED = SMOKE.replace(task={"duration": 1.5}, optimizer={"popsize": 4, "generations": 2})
 
 
+def _assert_same_run(a, b) -> None:
+    """Bit for bit: every generation's best and mean reward, and the best parameters."""
+    assert a.history["best"] == b.history["best"]
+    assert a.history["mean"] == b.history["mean"]
+    assert np.array_equal(a.best_params, b.best_params)
+
+
 def test_thread_pool_matches_inline():
     with ThreadPoolExecutor(4) as ex:
-        threaded = _run(THREADED, ex)
-    inline = _run(THREADED)
-    assert threaded.history["best"] == inline.history["best"]
-    assert threaded.history["mean"] == inline.history["mean"]
-    assert np.array_equal(threaded.best_params, inline.best_params)
+        _assert_same_run(_run(THREADED, ex), _run(THREADED))
 
 
 def test_dask_worker_with_two_threads_matches_inline():
@@ -86,10 +89,7 @@ def test_dask_worker_with_two_threads_matches_inline():
     ) as lc:
         with make_executor(scheduler=lc.scheduler_address) as ex:
             on_dask = _run(THREADED, ex)
-    inline = _run(THREADED)
-    assert on_dask.history["best"] == inline.history["best"]
-    assert on_dask.history["mean"] == inline.history["mean"]
-    assert np.array_equal(on_dask.best_params, inline.best_params)
+    _assert_same_run(on_dask, _run(THREADED))
 
 
 def test_random_start_is_uniform_within_bounds():
