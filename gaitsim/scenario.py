@@ -32,10 +32,12 @@ class ModelConfig:
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Reflex-controller options (the 37 gains themselves are searched, not configured)."""
+    """Reflex-controller options (the gains themselves are searched, not configured)."""
 
     #: neural transmission delays (hip 5 ms, knee 10 ms, ankle 20 ms, Song & Geyer 2015)
     delays: bool = False
+    #: stance pre-stimulation of VAS, SOL and GAS, three more searched parameters (docs/controller.md)
+    stance_bias: bool = False
 
 
 @dataclass(frozen=True)

@@ -372,3 +372,24 @@ def test_random_observations_stay_within_bounds_and_are_deterministic():
     np.testing.assert_array_equal(outs[0], outs[2])
     np.testing.assert_array_equal(outs[1], outs[3])
     assert not np.array_equal(outs[0], outs[1])
+
+
+# ------------------------------------------------------------------------------- stance_bias option
+def test_stance_bias_adds_its_pre_stimulation_in_stance_only():
+    from gaitsim.control.parameters import STANCE_BIAS_PARAMS, controller_params
+
+    table = controller_params(stance_bias=True)
+    assert table.names[:37] == CONTROL_PARAMS.names and table.names[37:] == STANCE_BIAS_PARAMS.names
+    p = np.concatenate([params(), [0.2, 0.3, 0.15]])  # VAS, SOL, GAS pre-stimulation
+    # right foot loaded (single stance), left in the air: the bias acts on the right leg only
+    ctrl, u = run(p, obs(load=(1.0, 0.0)), stance_bias=True)
+    assert excitation(u, "vasti", R) == pytest.approx(0.01 + 0.2)
+    assert excitation(u, "soleus", R) == pytest.approx(0.01 + 0.3)
+    assert excitation(u, "gastroc", R) == pytest.approx(0.01 + 0.15)
+    assert others_silent(u, ("vasti", R), ("soleus", R), ("gastroc", R))
+    assert ctrl.physical("SOL_0_ST") == pytest.approx(0.3)
+    # without the option the same 37 gains give no bias, and 40 values are refused
+    _, u0 = run(params(), obs(load=(1.0, 0.0)))
+    assert others_silent(u0)
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(p)

@@ -100,3 +100,26 @@ CONTROL_PARAMS = ParamTable(_SPECS)
 """The 37 controller parameters (normalized), osim-rl ``cp_keys[:37]`` order."""
 
 N_CONTROL_PARAMS = len(CONTROL_PARAMS)
+
+STANCE_BIAS_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name=f"{muscle}_0_ST",
+            nominal=0.1,
+            lower=0.0,
+            upper=0.5,
+            unit="1",
+            doc=f"Stance pre-stimulation of {muscle} (excitation added in stance, gated like its force "
+            "feedback): lets positive force feedback start from a loaded muscle (option stance_bias).",
+        )
+        for muscle in ("VAS", "SOL", "GAS")
+    ]
+)
+"""Extra searched parameters of the ``stance_bias`` controller option, appended after the 37."""
+
+
+def controller_params(*, stance_bias: bool = False) -> ParamTable:
+    """The searched controller table of a controller configuration (37, or 40 with ``stance_bias``)."""
+    if not stance_bias:
+        return CONTROL_PARAMS
+    return ParamTable(CONTROL_PARAMS.specs + STANCE_BIAS_PARAMS.specs)

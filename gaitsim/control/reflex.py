@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitsim.control.observation import CONTACT_LOAD, N_LEG_MUSCLES, Observation
-from gaitsim.control.parameters import CONTROL_PARAMS
+from gaitsim.control.parameters import CONTROL_PARAMS, controller_params
 
 MIN_EXCITATION = 0.01
 """Lower clip of every excitation and the baseline ('pre-stimulation') of every muscle."""
@@ -90,10 +90,18 @@ class ReflexController:
     newest sample. Deterministic: the output depends only on params and the observation history.
     """
 
-    def __init__(self, params: np.ndarray, *, delays: bool = False, control_dt: float = 0.01) -> None:
+    def __init__(
+        self,
+        params: np.ndarray,
+        *,
+        delays: bool = False,
+        control_dt: float = 0.01,
+        stance_bias: bool = False,
+    ) -> None:
         p = np.asarray(params, dtype=float)
-        if p.shape != (len(CONTROL_PARAMS),):
-            raise ValueError(f"params: expected shape ({len(CONTROL_PARAMS)},), got {p.shape}")
+        table = controller_params(stance_bias=stance_bias)
+        if p.shape != (len(table),):
+            raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
         if not np.all(np.isfinite(p)):
             raise ValueError("params: every controller parameter must be finite")
         if not control_dt > 0.0:
@@ -101,7 +109,12 @@ class ReflexController:
         self.params = p.copy()
         self.control_dt = float(control_dt)
         self.delays = bool(delays)
-        self._gains = tuple(float(v) for v in CONTROL_PARAMS.to_physical(p))
+        physical = [float(v) for v in table.to_physical(p)]
+        n = len(CONTROL_PARAMS)
+        self._gains = tuple(physical[:n])
+        #: stance pre-stimulation (VAS, SOL, GAS) of the ``stance_bias`` option; zeros without it
+        self._bias = tuple(physical[n:]) if stance_bias else (0.0, 0.0, 0.0)
+        self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
         else:
@@ -116,7 +129,7 @@ class ReflexController:
 
     def physical(self, name: str) -> float:
         """Physical value (rad, or gain) of parameter ``name`` as the controller uses it."""
-        return self._gains[CONTROL_PARAMS.index(name)]
+        return (self._gains + self._bias)[self._table.index(name)]
 
     @property
     def phase(self) -> tuple[str, str]:
@@ -276,7 +289,9 @@ class ReflexController:
         if knee_gate != 0.0:
             e_off = phi_knee - knee_off_st  # > 0: knee extended beyond knee_off_st
             rf += knee_gate * max(rf_1_fg * sk[i + _F_RF], 0.0)
-            vas += knee_gate * (max(vas_1_fg * sk[i + _F_VAS], 0.0) - max(vas_2_pg * e_off, 0.0))
+            vas += knee_gate * (
+                self._bias[0] + max(vas_1_fg * sk[i + _F_VAS], 0.0) - max(vas_2_pg * e_off, 0.0)
+            )
             bfsh += knee_gate * max(bfsh_2_pg * e_off, 0.0)
         flex_gate = (load_c if init else 0.0) + (1.0 if ph.flex_knee else 0.0)
         if flex_gate != 0.0:
@@ -294,9 +309,9 @@ class ReflexController:
         gas = sol = base
         sol_1 = 0.0
         if stance:
-            gas += max(gas_2_fg * sa[i + _F_GAS], 0.0)
+            gas += self._bias[2] + max(gas_2_fg * sa[i + _F_GAS], 0.0)
             sol_1 = max(sol_1_fg * sa[i + _F_SOL], 0.0)
-            sol += sol_1
+            sol += self._bias[1] + sol_1
         ta = base + max(ta_5_pg * (sa[i + _PHI_ANKLE] - ankle_tgt), 0.0)
         if stance:
             ta -= max(ta_5_g_sol * sol_1, 0.0)

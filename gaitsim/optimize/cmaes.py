@@ -91,7 +91,7 @@ class Optimizer:
         state: OptimizationState | None = None,
     ) -> None:
         self.scenario = scenario
-        self.space = space or SearchSpace()
+        self.space = space or SearchSpace.for_scenario(scenario)
         if state is not None:
             self.state = state
             self.es = pickle.loads(state.es_pickle)
@@ -100,7 +100,7 @@ class Optimizer:
         if start is None:
             x0 = self.space.random_start(np.random.default_rng([o.seed, 0]), o.start_spread)
         else:
-            x0 = self.space.to_unit(*start)
+            x0 = self.space.to_unit(self.space.fit(start[0]), start[1])
             if np.any(x0 < 0) or np.any(x0 > 1):
                 warnings.warn("start solution lies outside the bounds; clipped into them", stacklevel=2)
             x0 = np.clip(x0, 0.0, 1.0)

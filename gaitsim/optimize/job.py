@@ -15,7 +15,7 @@ import numpy as np
 import gaitsim
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
-from gaitsim.optimize.space import nominal_start
+from gaitsim.optimize.space import SearchSpace, nominal_start
 from gaitsim.results import Results, read_results, write_results
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.replay import outcome_to_results
@@ -34,13 +34,13 @@ def load_start(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return res.params, res.init_state
 
 
-def start_point(start: str) -> tuple[np.ndarray, np.ndarray] | None:
+def start_point(start: str, space: SearchSpace | None = None) -> tuple[np.ndarray, np.ndarray] | None:
     """``optimizer.start`` -> (params, init_state): None for "random", the field's start for "nominal"
     (:func:`gaitsim.optimize.space.nominal_start`), else a solution file's values."""
     if start == "random":
         return None
     if start == "nominal":
-        return nominal_start()
+        return nominal_start(space)
     return load_start(start)
 
 
@@ -69,7 +69,7 @@ def optimize_to_results(
                 "or delete it to start over",
                 ckpt,
             )
-        start = start_point(scenario.optimizer.start)
+        start = start_point(scenario.optimizer.start, SearchSpace.for_scenario(scenario))
         opt = Optimizer(scenario, start=start)
     if on_start is not None:
         on_start(opt)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitsim.control import CONTROL_PARAMS
+from gaitsim.control.parameters import controller_params
 from gaitsim.params import ParamTable
 from gaitsim.paths import reference_file
 from gaitsim.simulation.initial_state import INIT_STATE_PARAMS
@@ -39,6 +40,20 @@ class SearchSpace:
     def dim(self) -> int:
         return len(self.control) + len(self.init)
 
+    @classmethod
+    def for_scenario(cls, scenario) -> SearchSpace:
+        """The space a scenario searches (its controller options decide the controller table)."""
+        return cls(control=controller_params(stance_bias=scenario.controller.stance_bias))
+
+    def fit(self, params: np.ndarray) -> np.ndarray:
+        """Controller ``params`` of another table length made to fit this one: extra options' parameters
+        take their nominal values (a 37-value solution seeds a run with ``stance_bias``), or are dropped."""
+        p = np.asarray(params, dtype=float)
+        n = len(self.control)
+        if p.size >= n:
+            return p[:n].copy()
+        return np.concatenate([p, self.control.nominal[p.size :]])
+
     def to_unit(self, params: np.ndarray, init_state: np.ndarray) -> np.ndarray:
         x = np.concatenate([np.asarray(params, float), np.asarray(init_state, float)])
         return (x - self.lower) / (self.upper - self.lower)
@@ -58,11 +73,11 @@ class SearchSpace:
         return bool(np.all(z >= 0.0) and np.all(z <= 1.0))
 
 
-def nominal_start() -> tuple[np.ndarray, np.ndarray]:
+def nominal_start(space: SearchSpace | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The field's start: nominal reflex gains (all ones, osim-rl's hand-tuned point) and osim-rl's 2D
     walking initial state (1.7 m/s, mid-stride; reference_data/controller/osim-rl_init_pose_2D.txt)."""
     path = reference_file("controller", "osim-rl_init_pose_2D.txt")
     init = np.loadtxt(path, usecols=1)
     if init.shape != (N_INIT,):
         raise ValueError(f"{path}: expected {N_INIT} initial-state values, got {init.shape}")
-    return CONTROL_PARAMS.nominal.copy(), init
+    return (space or SearchSpace()).control.nominal.copy(), init

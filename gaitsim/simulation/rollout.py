@@ -139,7 +139,10 @@ def run_episode(
     ep = Episode(gm, control_dt=task.control_dt, fall_height=task.fall_height, data=data)
     adapter = SensorAdapter(gm)
     ctrl = ReflexController(
-        np.asarray(params, dtype=float), delays=scenario.controller.delays, control_dt=ep.control_dt
+        np.asarray(params, dtype=float),
+        delays=scenario.controller.delays,
+        control_dt=ep.control_dt,
+        stance_bias=scenario.controller.stance_bias,
     )
     objective = make_objective(scenario, dt=ep.control_dt, horizon=horizon, gait_model=gm)
     disturb = None
