@@ -28,6 +28,9 @@ class ModelConfig:
     weakness: dict[str, float] = field(default_factory=dict)
     #: physics timestep (s); 0 means the model's default
     timestep: float = 0.0
+    #: muscle model: "rigid" = MuJoCo's muscle, rigid tendon (the paper's); "compliant" = OpenSim's
+    #: Thelen2003Muscle with its elastic tendon, one fibre-length state per muscle (docs/model.md)
+    muscle: str = "rigid"
 
 
 @dataclass(frozen=True)
@@ -202,12 +205,15 @@ def _coerce(value: Any, default: Any, where: str) -> Any:
 
 
 def _validate(s: Scenario) -> None:
+    from gaitsim.model.mjcf import MUSCLE_MODELS  # here: reading a scenario needs no MuJoCo until now
+
     t, o, r = s.task, s.optimizer, s.reward
     checks = [
         (t.duration > 0, "task.duration must be > 0 s"),
         (t.control_dt > 0, "task.control_dt must be > 0 s"),
         (t.target_speed >= 0, "task.target_speed must be >= 0 m/s (0 = free speed)"),
         (s.model.timestep >= 0, "model.timestep must be >= 0 s (0 = model default)"),
+        (s.model.muscle in MUSCLE_MODELS, f"model.muscle must be one of {', '.join(MUSCLE_MODELS)}"),
         (o.popsize >= 2, "optimizer.popsize must be >= 2"),
         (o.generations >= 1, "optimizer.generations must be >= 1"),
         (0 < o.sigma0 <= 1, "optimizer.sigma0 must be in (0, 1]"),

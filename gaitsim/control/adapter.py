@@ -7,7 +7,9 @@ rates alike. ``forward_velocity`` is the pelvis_tx rate; ``load`` the vertical f
 weight. Muscle fibre length ``(actuator_length - lslack) / lopt`` (rigid tendon), velocity
 ``actuator_velocity / lopt``, fibre force ``-actuator_force / (fmax * cos(pennation))``: MuJoCo's muscle
 force is negative and acts along the tendon, i.e. it is the fibre force times cos(pennation) (osim-rl
-feeds back fibre force / Fmax). ``fmax`` is the built value, after any weakness.
+feeds back fibre force / Fmax). ``fmax`` is the built value, after any weakness. With the
+compliant-tendon muscles (:class:`gaitsim.model.compliant.CompliantMuscles`) the fibre length, velocity
+and force are that model's own state instead.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from gaitsim.control.observation import LEG_MUSCLES, Observation
 
 if TYPE_CHECKING:
     from gaitsim.model import GaitModel
+    from gaitsim.model.compliant import CompliantMuscles
 
 _SIDES = ("r", "l")
 _PI = math.pi
@@ -33,7 +36,7 @@ class SensorAdapter:
     Indices and normalization constants are computed once here; :meth:`read` is the 100 Hz hot path.
     """
 
-    def __init__(self, gait_model: GaitModel) -> None:
+    def __init__(self, gait_model: GaitModel, muscles: CompliantMuscles | None = None) -> None:
         expected = tuple(f"{m}_{side}" for side in _SIDES for m in LEG_MUSCLES)
         names = tuple(m.name for m in gait_model.muscles)
         if names != expected:
@@ -50,6 +53,9 @@ class SensorAdapter:
         self._neg_inv_fmax = -1.0 / np.array(along_tendon, dtype=float)
         self._inv_weight = 1.0 / float(gait_model.body_weight)
         self._foot_grf = gait_model.foot_grf
+        if (muscles is None) != (gait_model.muscle_model == "rigid"):
+            raise ValueError(f"a {gait_model.muscle_model!r} model needs muscles only when compliant")
+        self._muscles = muscles
 
     def read(self, data: Any) -> Observation:
         """Sense ``data`` (``mujoco.MjData`` after a step or ``mj_forward``) into a new Observation."""
@@ -57,6 +63,14 @@ class SensorAdapter:
         dt, dhr, dkr, dar, dhl, dkl, dal, vx = data.qvel[self._qvel_idx].tolist()
         grf = self._foot_grf(data)
         w = self._inv_weight
+        mus = self._muscles
+        if mus is None:
+            length = (data.actuator_length - self._lslack) * self._inv_lopt
+            velocity = data.actuator_velocity * self._inv_lopt
+            force = data.actuator_force * self._neg_inv_fmax
+        else:
+            length, velocity = mus.fibre_length.copy(), mus.fibre_velocity.copy()
+            force = mus.fibre_force.copy()
         return Observation(
             theta=-t,
             dtheta=-dt,
@@ -68,7 +82,7 @@ class SensorAdapter:
             dphi_hip=[-dhr, -dhl],
             dphi_knee=[dkr, dkl],
             dphi_ankle=[-dar, -dal],
-            muscle_length=(data.actuator_length - self._lslack) * self._inv_lopt,
-            muscle_velocity=data.actuator_velocity * self._inv_lopt,
-            muscle_force=data.actuator_force * self._neg_inv_fmax,
+            muscle_length=length,
+            muscle_velocity=velocity,
+            muscle_force=force,
         )

@@ -4,7 +4,9 @@
 lowest contact sphere on the ground; ``Episode.step(excitation)`` holds the 18 excitations for one
 control interval (0.01 s) while MuJoCo integrates on its finer timestep, and returns why the episode
 ended, or ``None``. Numerical failure (NaN, blow-up, MuJoCo's silent state reset) is a fall with a
-reason, never an exception.
+reason, never an exception. With the compliant-tendon muscles (``muscle_model="compliant"``) the
+interval is stepped one physics step at a time, the fibres updated in between
+(:func:`gaitsim.model.compliant.step`); ``Episode.muscles`` then holds their state.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import math
 import mujoco
 import numpy as np
 
-from gaitsim.model import GaitModel
+from gaitsim.model import GaitModel, compliant
 from gaitsim.simulation.initial_state import coordinates_from_init_state
 
 #: joint speeds beyond this (rad/s or m/s) are a numerical blow-up, not a movement
@@ -63,6 +65,8 @@ class Episode:
         self._ty = gm.qpos_adr["pelvis_ty"]
         self._tx = gm.qpos_adr["pelvis_tx"]
         self._feet = np.array([_foot_body(gm.model, s) for s in ("r", "l")])
+        #: the compliant muscles' state (None with MuJoCo's rigid muscles, whose state is ``data.act``)
+        self.muscles = compliant.CompliantMuscles.for_model(gm) if gm.muscle_model == "compliant" else None
         self.steps_taken = 0
         warn = self.data.warning
         self._reset_warnings = tuple(
@@ -89,17 +93,31 @@ class Episode:
         d.qpos[self._ty] = -self.gm.foot_lowest_point(d)
         mujoco.mj_forward(m, d)
         self.steps_taken = 0
+        if self.muscles is not None:
+            self._equilibrate_muscles(0.0)
 
     def set_activation(self, activation: np.ndarray) -> None:
         """Set muscle activations (e.g. equal to the first excitations, so t = 0 is consistent)."""
+        if self.muscles is not None:
+            self._equilibrate_muscles(activation)
+            return
         self.data.act[:] = activation
+        mujoco.mj_forward(self.model, self.data)
+
+    def _equilibrate_muscles(self, activation: np.ndarray | float) -> None:
+        """Compliant fibres in static equilibrium at the current pose; their tendon forces applied."""
+        self.muscles.reset(self.data.actuator_length, activation)
+        self.data.ctrl[:] = self.muscles.tendon_force
         mujoco.mj_forward(self.model, self.data)
 
     def step(self, excitation: np.ndarray) -> str | None:
         """Advance one control interval with ``excitation`` (18,) held; return a fall reason or None."""
         d = self.data
-        d.ctrl[:] = excitation
-        mujoco.mj_step(self.model, d, nstep=self.substeps)
+        if self.muscles is None:
+            d.ctrl[:] = excitation
+            mujoco.mj_step(self.model, d, nstep=self.substeps)
+        else:
+            compliant.step(self.model, d, self.muscles, excitation, self.substeps)
         self.steps_taken += 1
         return self._check()
 
@@ -107,6 +125,11 @@ class Episode:
     @property
     def time(self) -> float:
         return self.steps_taken * self.control_dt
+
+    @property
+    def activation(self) -> np.ndarray:
+        """Muscle activations (18,) in actuator order, of whichever muscle model is built."""
+        return self.data.act if self.muscles is None else self.muscles.activation
 
     @property
     def forward_position(self) -> float:
@@ -129,6 +152,8 @@ class Episode:
             if not (math.isfinite(ty) and math.isfinite(fastest)):
                 return "numerical failure (non-finite state)"
             return "numerical blow-up (joint speed beyond 200 rad/s)"
+        if self.muscles is not None and not np.isfinite(self.muscles.tendon_force).all():
+            return "numerical failure (non-finite muscle state)"
         if ty < self.fall_height:
             return f"pelvis below {self.fall_height:.2f} m"
         return None

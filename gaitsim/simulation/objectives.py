@@ -92,7 +92,7 @@ class MeasuresObjective:
         self.measures.reset(obs, forward_position=ep.forward_position)
 
     def update(self, ep: Episode, obs: Observation, excitation: np.ndarray) -> None:
-        self.measures.update(obs, excitation, ep.data.act, ep.forward_position)
+        self.measures.update(obs, excitation, ep.activation, ep.forward_position)
 
     def finish(self, survived: float) -> None:
         self.measures.finish(survived)

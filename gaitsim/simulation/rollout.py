@@ -24,12 +24,13 @@ from gaitsim.simulation.trajectory import Trajectory
 
 
 @functools.lru_cache(maxsize=8)
-def _cached_model(weakness: tuple[tuple[str, float], ...], timestep: float) -> GaitModel:
-    return build_model(dict(weakness) or None, timestep=timestep or None)
+def _cached_model(weakness: tuple[tuple[str, float], ...], timestep: float, muscle: str) -> GaitModel:
+    return build_model(dict(weakness) or None, timestep=timestep or None, muscle_model=muscle)
 
 
 def _model_key(scenario: Scenario) -> tuple:
-    return tuple(sorted(scenario.model.weakness.items())), scenario.model.timestep
+    m = scenario.model
+    return tuple(sorted(m.weakness.items())), m.timestep, m.muscle
 
 
 _build_lock = threading.Lock()  # threads asking for a new model at once get one model, not two
@@ -100,8 +101,8 @@ class _Recorder:
         self.qvel[k] = d.qvel[self._va]
         self.grf[k] = ep.gm.foot_grf(d)
         self.excitation[k] = excitation
-        self.activation[k] = d.act
-        self.force[k] = -d.actuator_force
+        self.activation[k] = ep.activation
+        self.force[k] = -d.actuator_force  # muscle force along the tendon (compliant: the tendon's)
         self.k += 1
 
     def trajectory(self) -> Trajectory:
@@ -137,7 +138,7 @@ def run_episode(
     task = scenario.task
     horizon = task.duration if duration is None else float(duration)
     ep = Episode(gm, control_dt=task.control_dt, fall_height=task.fall_height, data=data)
-    adapter = SensorAdapter(gm)
+    adapter = SensorAdapter(gm, ep.muscles)
     ctrl = ReflexController(
         np.asarray(params, dtype=float),
         delays=scenario.controller.delays,
