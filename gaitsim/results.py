@@ -23,10 +23,10 @@ from gaitsim.errors import InputFileError
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.model.names import COORDINATES
 from gaitsim.simulation.trajectory import Trajectory
+from gaitsim.walking import window_speed
 
 SCHEMA_VERSION = 1
 COORDINATE_NAMES: tuple[str, ...] = COORDINATES  #: order of state/qpos columns
-_RAD2DEG = 180.0 / np.pi
 JOINT_KEYS: tuple[str, ...] = ("hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l")
 EVENT_NAMES: tuple[str, ...] = ("foot_strike_r", "foot_off_r", "foot_strike_l", "foot_off_l")
 
@@ -98,16 +98,16 @@ def _write_trajectory(f: h5py.File, res: Results) -> None:
     t = f.create_dataset("time", data=tr.time, **opts)
     t.attrs["unit"] = "s"
     i = {n: k for k, n in enumerate(COORDINATE_NAMES)}
+    angles = tr.clinical_angles()
     pel = f.create_group("pelvis")
     for name, data, unit in (
         ("tx", tr.qpos[:, i["pelvis_tx"]], "m, forward +"),
         ("ty", tr.qpos[:, i["pelvis_ty"]], "m, height of the pelvis origin above ground"),
-        ("tilt", -tr.qpos[:, i["pelvis_tilt"]] * _RAD2DEG, "deg, anterior tilt +"),
+        ("tilt", angles["pelvis_tilt"], "deg, anterior tilt + (clinical ASIS-sacrum frame)"),
         ("vx", tr.qvel[:, i["pelvis_tx"]], "m/s, forward +"),
     ):
         pel.create_dataset(name, data=data, **opts).attrs["unit"] = unit
     joints = f.create_group("joints")
-    angles = tr.clinical_angles()
     words = {"hip": "flexion +", "knee": "flexion +", "ankle": "dorsiflexion +"}
     for key in JOINT_KEYS:
         ds = joints.create_dataset(key, data=angles[key], **opts)
@@ -256,6 +256,4 @@ def _mean_speed(tr: Trajectory) -> float | None:
     """Mean forward speed (m/s) over the second half of the walk (the start is a transient)."""
     if tr.time.size < 4:
         return None
-    half = tr.time.size // 2
-    dt = tr.time[-1] - tr.time[half]
-    return float((tr.qpos[-1, 0] - tr.qpos[half, 0]) / dt) if dt > 0 else None
+    return window_speed(tr.time, tr.qpos[:, 0], start=float(tr.time[tr.time.size // 2]))

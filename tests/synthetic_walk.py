@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitsim.pelvis_frame import CLINICAL_TILT_OFFSET_DEG
 from gaitsim.results import COORDINATE_NAMES, Results, Trajectory, write_results
 
 RATE = 100.0
@@ -74,10 +75,11 @@ def results() -> Results:
     i = {n: k for k, n in enumerate(COORDINATE_NAMES)}
     q[:, i["pelvis_tx"]] = SPEED * t
     q[:, i["pelvis_ty"]] = 0.94
-    q[:, i["pelvis_tilt"]] = -np.radians(pelvis_tilt(t))
+    # clinical() and pelvis_tilt() are in the clinical pelvis frame, qpos in the model's (pelvis_frame)
+    q[:, i["pelvis_tilt"]] = -np.radians(pelvis_tilt(t) - CLINICAL_TILT_OFFSET_DEG)
     for s in ("r", "l"):
         a = clinical(t, s)
-        q[:, i[f"hip_flexion_{s}"]] = np.radians(a["hip"])
+        q[:, i[f"hip_flexion_{s}"]] = np.radians(a["hip"] - CLINICAL_TILT_OFFSET_DEG)
         q[:, i[f"knee_angle_{s}"]] = -np.radians(a["knee"])
         q[:, i[f"ankle_angle_{s}"]] = np.radians(a["ankle"])
     qvel = np.gradient(q, t, axis=0)

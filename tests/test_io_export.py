@@ -18,6 +18,8 @@ from gaitsim.io.export import export_results
 from gaitsim.io.opensim import read_storage
 
 DATA = Path(__file__).parent / "data"
+#: deg, clinical minus model pelvis frame: atan((0.040 - 0.030) / (0.020 + 0.160)), gait2392 marker set
+ASIS_OFFSET_DEG = 3.1798301
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +52,12 @@ def test_mot_has_gait9dof18musc_coordinates_in_opensim_signs(sim, tmp_path):
     assert storage.in_degrees
     t = storage.column("time")
     assert np.allclose(storage.column("knee_angle_r"), -walk.clinical(t, "r")["knee"], atol=1e-6)
-    assert np.allclose(storage.column("pelvis_tilt"), -walk.pelvis_tilt(t), atol=1e-6)
+    # the .mot keeps the model's pelvis frame: clinical tilt and hip are 3.18 deg (atan(0.010/0.180),
+    # gait2392 mid-ASIS vs V.Sacral) above -pelvis_tilt and hip_flexion
+    assert np.allclose(storage.column("pelvis_tilt"), -(walk.pelvis_tilt(t) - ASIS_OFFSET_DEG), atol=1e-6)
+    assert np.allclose(
+        storage.column("hip_flexion_r"), walk.clinical(t, "r")["hip"] - ASIS_OFFSET_DEG, atol=1e-6
+    )
     assert np.allclose(storage.column("pelvis_tx"), walk.SPEED * t, atol=1e-6)  # metres, not degrees
 
 
@@ -166,8 +173,10 @@ def test_mot_posed_on_gait9dof18musc_by_opensim_gives_the_clinical_angles(sim, t
         model.realizePosition(state)
         t = np.array([times[row]])
         expected = walk.clinical(t, "r")
-        assert -rotation_deg("pelvis") == pytest.approx(walk.pelvis_tilt(t)[0], abs=1e-6)
-        assert rotation_deg("femur_r") - rotation_deg("pelvis") == pytest.approx(expected["hip"][0], abs=1e-6)
+        # OpenSim's segment rotations are in the model's pelvis frame; clinical = model + 3.18 deg
+        assert -rotation_deg("pelvis") + ASIS_OFFSET_DEG == pytest.approx(walk.pelvis_tilt(t)[0], abs=1e-6)
+        hip = rotation_deg("femur_r") - rotation_deg("pelvis") + ASIS_OFFSET_DEG
+        assert hip == pytest.approx(expected["hip"][0], abs=1e-6)
         assert rotation_deg("femur_r") - rotation_deg("tibia_r") == pytest.approx(
             expected["knee"][0], abs=1e-6
         )

@@ -20,9 +20,10 @@ OPENSIM = Path(__file__).parent / "data" / "opensim"
 def test_ik_coordinates_become_clinical_angles():
     trial = read_trial(OPENSIM / "subject01_walk_IK.mot")
     # first row read by hand: pelvis_tilt 10.33, hip_flexion_r -29.11, knee_angle_r -5.1286,
-    # ankle_angle_r 12.815
-    assert trial.angles["pelvis_tilt"][0] == pytest.approx(-10.32995988)
-    assert trial.angles["hip_r"][0] == pytest.approx(-29.10815989)
+    # ankle_angle_r 12.815; pelvis tilt and hip in the clinical (ASIS-sacrum) frame, 3.17983 deg
+    # = atan((0.040 - 0.030) / (0.020 + 0.160)) from gait2392's mid-ASIS and V.Sacral markers
+    assert trial.angles["pelvis_tilt"][0] == pytest.approx(-10.32995988 + 3.17983012)
+    assert trial.angles["hip_r"][0] == pytest.approx(-29.10815989 + 3.17983012)
     assert trial.angles["knee_r"][0] == pytest.approx(5.12860733)
     assert trial.angles["ankle_r"][0] == pytest.approx(12.81530059)
     assert trial.rate == pytest.approx(60.0)
@@ -119,6 +120,9 @@ def test_knee_flexion_positive_models_are_read_with_their_own_sign(name, basis):
     knee = next(c for c in trial.meta["conventions"] if c.coordinate == "knee_angle_r")
     assert knee.sign == 1.0 and basis in knee.basis and not knee.guessed
     assert trial.meta["warnings"] == []
+    # another pelvis frame: no Delp-pelvis offset, so pelvis and hip are the file's values (sign only)
+    assert trial.angles["pelvis_tilt"][0] == pytest.approx(-10.32995988)
+    assert trial.angles["hip_r"][0] == pytest.approx(-29.10815989)
 
 
 def test_knee_sign_guessed_from_the_values_is_a_warning():

@@ -93,9 +93,12 @@ def test_documented_layout(tmp_path):
         assert f["muscles/force"].shape == (50, 18)
         # clinical signs at the boundary
         assert f["joints/knee_r"][0] == pytest.approx(30.0)
-        assert f["joints/hip_r"][0] == pytest.approx(20.0)
+        # hip and pelvis in the clinical pelvis frame: + atan(0.010 / 0.180) = 3.1798 deg
+        # (gait2392 mid-ASIS 0.010 m below V.Sacral, 0.180 m in front of it)
+        assert f["joints/hip_r"][0] == pytest.approx(20.0 + 3.1798301)
         assert f["joints/ankle_r"][0] == pytest.approx(5.0)
-        assert f["pelvis/tilt"][0] == pytest.approx(10.0)
+        assert f["pelvis/tilt"][0] == pytest.approx(10.0 + 3.1798301)
+        assert f["state/qpos"][0, 2] == pytest.approx(np.deg2rad(-10.0))  # raw OpenSim value unchanged
         assert "flexion +" in f["joints/knee_r"].attrs["unit"]
 
 

@@ -20,6 +20,12 @@ model the file belongs to (:func:`coordinate_conventions`), in this order of evi
 
 Pelvis tilt, hip flexion and ankle angle have the same sign in every family known here (anterior tilt
 negative, hip flexion positive, dorsiflexion positive); gaitsim's clinical signs are all positive.
+
+Pelvic tilt and hip flexion of the Delp 1990 / gait2392 pelvis family (gait9dof18musc,
+gait10dof18musc, gait2354, gait2392, …; also assumed when the family is not stated) are moved to the
+clinical ASIS–sacrum pelvis frame by :data:`gaitsim.pelvis_frame.CLINICAL_TILT_OFFSET_DEG` (+3.18°),
+the same definition simulated walks use. The Rajagopal 2015 family's pelvis frame is a different one:
+no offset is applied there, and the trial's warnings say so.
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ import numpy as np
 from gaitsim.atomic import atomic_path
 from gaitsim.errors import InputFileError
 from gaitsim.gaitdata import GaitTrial
+from gaitsim.pelvis_frame import CLINICAL_TILT_OFFSET_DEG
 
 #: OpenSim coordinate -> (gaitsim angle key, sign to clinical in the gait2392 / gait9dof18musc family).
 COORDINATES: dict[str, tuple[str, float]] = {
@@ -64,9 +71,11 @@ RAJAGOPAL_COORDINATES = ("knee_angle_r_beta", "knee_angle_l_beta")
 
 @dataclass(frozen=True)
 class Convention:
-    """How one OpenSim coordinate becomes a clinical angle: ``clinical = sign x value`` (deg).
+    """How one OpenSim coordinate becomes a clinical angle: ``clinical = sign x value + offset`` (deg).
 
-    ``basis`` says where the sign came from; ``guessed`` is True when only the values decided it.
+    ``basis`` says where the sign came from; ``guessed`` is True when only the values decided it;
+    ``offset`` (deg) is the clinical pelvis frame's offset for pelvis tilt and hip flexion
+    (:mod:`gaitsim.pelvis_frame`), 0 otherwise.
     """
 
     coordinate: str
@@ -74,6 +83,7 @@ class Convention:
     sign: float
     basis: str
     guessed: bool = False
+    offset: float = 0.0
 
 
 def model_hinge_signs(model: str | Path) -> dict[str, float]:
@@ -132,13 +142,27 @@ def coordinate_conventions(
             for name in HINGES
         }
     to_deg = 1.0 if st.in_degrees else 180.0 / math.pi
+    named = (model_file.stem.lower() if model_file is not None else "") + " " + (family or "")
+    rajagopal = any(k in named for k in ("rajagopal", "lai")) or any(
+        name in st.labels for name in RAJAGOPAL_COORDINATES
+    )
+    pelvis_offset = 0.0 if rajagopal else CLINICAL_TILT_OFFSET_DEG
+    pelvis_basis = (
+        "Rajagopal 2015 pelvis frame, no clinical-frame offset known"
+        if rajagopal
+        else f"Delp 1990 pelvis, {CLINICAL_TILT_OFFSET_DEG:+.2f} deg to the clinical ASIS-sacrum frame"
+    )
     conventions = []
     for name, (key, default_sign) in COORDINATES.items():
         values = st.column(name)
         if values is None:
             continue
         if name not in HINGES:
-            conventions.append(Convention(name, key, default_sign, "same in every OpenSim gait model"))
+            basis = "sign same in every OpenSim gait model"
+            offset = 0.0
+            if key in ("pelvis_tilt", "hip_r", "hip_l"):
+                basis, offset = f"{basis}; {pelvis_basis}", pelvis_offset
+            conventions.append(Convention(name, key, default_sign, basis, offset=offset))
             continue
         low, high = (float(np.percentile(values * to_deg, q)) for q in (5, 95))
         from_values = 1.0 if high > -low else -1.0
@@ -291,7 +315,7 @@ def read_opensim(path: str | Path, *, model: str | Path | None = None) -> GaitTr
     time = st.data[:, 0] - st.data[0, 0]
     to_deg = 1.0 if st.in_degrees else 180.0 / math.pi
     conventions, convention_warnings = coordinate_conventions(st, model=model, folder=path.parent)
-    angles = {c.angle: c.sign * to_deg * st.column(c.coordinate) for c in conventions}
+    angles = {c.angle: c.sign * to_deg * st.column(c.coordinate) + c.offset for c in conventions}
     grf = {}
     for side, (fore_aft, vertical) in _grf_columns(st.labels).items():
         grf[side] = np.stack([st.column(fore_aft), st.column(vertical)], axis=1)

@@ -19,6 +19,7 @@ import gaitsim
 from gaitsim.analysis import Comparison, GaitCycles, compare_cycles, load_cycles
 from gaitsim.analysis.normative import emg_on_off
 from gaitsim.errors import ConfigError
+from gaitsim.pelvis_frame import CLINICAL_TILT_OFFSET_DEG
 from gaitsim.report import figures
 from gaitsim.report.inputs import ReportInput, describe_weakness, load_input, weakness_json
 from gaitsim.report.sections import Report, Section
@@ -238,10 +239,9 @@ def _pelvis_words(subject: ReportInput | None, simulated: Sequence[ReportInput])
     if not simulated:
         return ""
     return (
-        " Caution: simulated pelvic tilt is the model's pelvis-frame angle (OpenSim sign reversed), not "
-        "the clinical ASIS\u2013PSIS angle of Plug-in Gait (about 10\u00b0 anterior in normal walking); "
-        "the offset between the two frames is not corrected yet, so a constant difference in pelvic tilt "
-        "(and in hip flexion, which inherits it) may be a frame definition rather than a deviation."
+        " Simulated pelvic tilt and hip flexion are in the clinical pelvis frame (ASIS\u2013sacrum line, as "
+        f"Plug-in Gait): the model's values plus {CLINICAL_TILT_OFFSET_DEG:.1f}\u00b0, from the model "
+        "pelvis' ASIS and sacral landmarks (gaitsim.pelvis_frame)."
     )
 
 
