@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitsim.model.names import MUSCLE_NAMES
 from gaitsim.pelvis_frame import CLINICAL_TILT_OFFSET_DEG
 from gaitsim.results import COORDINATE_NAMES, Results, Trajectory, write_results
 
@@ -20,21 +21,7 @@ STANCE = 0.6
 SPEED = 1.25
 MASS = 80.0
 FIRST_STRIKE = {"r": 0.5, "l": 1.0}
-MUSCLES = tuple(
-    f"{m}_{s}"
-    for s in ("r", "l")
-    for m in (
-        "hamstrings",
-        "bifemsh",
-        "glut_max",
-        "iliopsoas",
-        "rect_fem",
-        "vasti",
-        "gastroc",
-        "soleus",
-        "tib_ant",
-    )
-)
+MUSCLES = MUSCLE_NAMES  # the model's actuator order
 
 
 def phase(t: np.ndarray, side: str) -> np.ndarray:

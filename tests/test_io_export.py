@@ -87,7 +87,9 @@ def test_mot_round_trip_gives_the_same_angle_curves(sim, tmp_path):
 def test_sto_round_trip_gives_the_same_excitations(sim, tmp_path):
     back = read_trial(export_results(sim, "sto", tmp_path / "walk.sto"))
     original = read_trial(sim)
-    assert back.excitation_names == tuple(f"{a}_{s}" for a, s in map(_abbrev, walk.MUSCLES))
+    # the file's muscles in the file's order, under OpenSim-style abbreviations (each has its own curve)
+    assert back.excitation_names == tuple(f"{a}_{s}" for a, s in map(_abbrev, original.excitation_names))
+    assert len(set(map(tuple, original.excitations[:10].T.round(6)))) == len(walk.MUSCLES)
     assert np.allclose(back.excitations, original.excitations, atol=1e-7)
 
 

@@ -20,17 +20,14 @@ from gaitsim.contact import CONTACT_N, crossings
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.io.emg_labels import EmgMap
 from gaitsim.io.opensim import muscle_key
+from gaitsim.walking import stride_pairs, stride_times
 
 G = 9.80665
 
 
 def strides(strikes: np.ndarray, *, fall_at: float | None = None) -> np.ndarray:
     """(n, 2) consecutive strike pairs kept by the stride rule (:mod:`gaitsim.analysis.plausibility`)."""
-    strikes = np.sort(np.asarray(strikes, dtype=float))
-    if strikes.size < 2:
-        return np.empty((0, 2))
-    pairs = np.stack([strikes[:-1], strikes[1:]], axis=1)
-    return keep_strides(pairs, fall_at=fall_at)[0]
+    return keep_strides(stride_pairs(strikes), fall_at=fall_at)[0]
 
 
 def _label(source: str) -> str:
@@ -212,10 +209,10 @@ def _estimate_body_weight(
             return float(np.mean(means))
     estimates = []
     for side, force in (("r", right), ("l", left)):
-        stride_time = np.median(np.diff(events[side].strikes)) if len(events[side].strikes) >= 2 else np.nan
-        other = events["l" if side == "r" else "r"].strikes
-        if not np.isfinite(stride_time) and len(other) >= 2:
-            stride_time = np.median(np.diff(other))
+        times = stride_times(events[side].strikes)
+        if not times.size:  # that foot has one strike: the other foot's strides
+            times = stride_times(events["l" if side == "r" else "r"].strikes)
+        stride_time = np.median(times) if times.size else np.nan
         if force is None or not np.isfinite(stride_time):
             continue
         ups, downs = crossings(t, force[:, 1], threshold)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitsim.gaitdata import GaitTrial
+from gaitsim.walking import stride_lengths
 
 
 def _nanmean(values: np.ndarray) -> float:
@@ -25,12 +26,7 @@ def spatiotemporal(trial: GaitTrial, pairs: np.ndarray, toe_off: np.ndarray, oth
     durations = pairs[:, 1] - pairs[:, 0]
     pelvis_x = trial.meta.get("pelvis_x")
     if pelvis_x is not None and len(pelvis_x) == trial.time.size:
-        good = np.isfinite(pelvis_x)
-        if good.sum() >= 2:
-            at = np.interp(pairs, trial.time[good], np.asarray(pelvis_x)[good], left=np.nan, right=np.nan)
-            lengths = np.abs(at[:, 1] - at[:, 0])
-        else:
-            lengths = np.full(len(pairs), np.nan)
+        lengths = np.abs(stride_lengths(pairs, trial.time, pelvis_x))
         if np.nanmax(np.append(lengths, 0.0)) < 0.05:  # pelvis does not travel: treadmill
             lengths = np.full(len(pairs), np.nan)
     else:

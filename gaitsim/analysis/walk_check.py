@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from gaitsim.results import Results
+from gaitsim.walking import stride_pairs, stride_speeds, window_speed
 
 
 @dataclass(frozen=True)
@@ -53,12 +54,8 @@ class WalkAssessment:
 def _strides(strikes: np.ndarray, time: np.ndarray, tx: np.ndarray, t_from: float) -> tuple[np.ndarray, ...]:
     """Stride durations (s) and speeds (m/s) between consecutive strikes of one foot after ``t_from``."""
     s = np.asarray(strikes, dtype=float)
-    s = s[s >= t_from]
-    if s.size < 2:
-        return np.array([]), np.array([])
-    x = np.interp(s, time, tx)
-    dt = np.diff(s)
-    return dt, np.diff(x) / dt
+    pairs = stride_pairs(s[s >= t_from])
+    return pairs[:, 1] - pairs[:, 0], stride_speeds(pairs, time, tx)
 
 
 def assess_walk(res: Results, criteria: WalkCriteria | None = None) -> WalkAssessment:
@@ -77,8 +74,7 @@ def assess_walk(res: Results, criteria: WalkCriteria | None = None) -> WalkAsses
     t_r = float(np.mean(dt_r)) if dt_r.size else np.nan
     t_l = float(np.mean(dt_l)) if dt_l.size else np.nan
     asym = abs(t_r - t_l) / (0.5 * (t_r + t_l)) if dt_r.size and dt_l.size else np.inf
-    in_window = time >= t_from
-    speed = float((tx[-1] - tx[in_window][0]) / (t_end - time[in_window][0])) if t_end > t_from else 0.0
+    speed = window_speed(time, tx, start=t_from) or 0.0
     tilt = tr.clinical_angles()["pelvis_tilt"]  # deg, anterior +
     footsteps = len(res.events.get("foot_strike_r", [])) + len(res.events.get("foot_strike_l", []))
     checks = [

@@ -39,6 +39,7 @@ from gaitsim.io.markers import (
     unrecognized_set_message,
 )
 from gaitsim.io.plates import feet_grf
+from gaitsim.walking import fitted_speed
 
 LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "in": 0.0254}
 #: Plug-in Gait model outputs: angle key -> label without the side letter (X component = sagittal).
@@ -341,7 +342,7 @@ def read_c3d(path: str | Path) -> GaitTrial:
         meta["pelvis_x"] = pelvis @ frame.forward
         meta["foot_x"] = {s: _forward(foot_point(markers, s), frame) for s in ("r", "l")}
         meta["toe_x"] = {s: _forward(foot_point(markers, s, "toe"), frame) for s in ("r", "l")}
-        speed = _mean_speed(time, meta["pelvis_x"])
+        speed = fitted_speed(time, meta["pelvis_x"], min_samples=10)
     if subject.leg_length_m is not None:
         meta["leg_length_m"] = subject.leg_length_m
     emg = _emg(c, params)
@@ -411,14 +412,6 @@ def _analog_grf(c: dict, params: dict) -> tuple[np.ndarray | None, dict[str, np.
 
 def _forward(p: np.ndarray | None, frame) -> np.ndarray | None:
     return None if p is None else p @ frame.forward
-
-
-def _mean_speed(time: np.ndarray, x: np.ndarray) -> float | None:
-    good = np.isfinite(x)
-    if good.sum() < 10:
-        return None
-    slope = np.polyfit(time[good], x[good], 1)[0]
-    return float(abs(slope))
 
 
 def _angles(outputs: dict[str, np.ndarray], markers: dict[str, np.ndarray]) -> tuple[dict, str]:

@@ -17,6 +17,7 @@ import numpy as np
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.perturbation import Perturbation, Push
 from gaitsim.simulation.rollout import run_episode
+from gaitsim.walking import mean_speed
 
 
 @dataclass(frozen=True)
@@ -51,7 +52,8 @@ class Evaluation:
 
     @property
     def speed(self) -> float:
-        return self.distance / self.duration if self.duration > 0 else 0.0
+        """Mean forward speed (m/s): mean distance over mean duration."""
+        return mean_speed(self.distance, self.duration)
 
 
 def generation_trials(scenario: Scenario, generation: int, span: np.ndarray) -> tuple[Trial, ...]:

@@ -21,6 +21,7 @@ from gaitsim.simulation.episode import Episode
 from gaitsim.simulation.objectives import make_objective
 from gaitsim.simulation.perturbation import Disturber, Perturbation
 from gaitsim.simulation.trajectory import Trajectory
+from gaitsim.walking import mean_speed
 
 
 @functools.lru_cache(maxsize=8)
@@ -75,7 +76,7 @@ class EpisodeOutcome:
     @property
     def speed(self) -> float:
         """Mean forward speed (m/s) over the episode."""
-        return self.distance / self.duration if self.duration > 0 else 0.0
+        return mean_speed(self.distance, self.duration)
 
 
 class _Recorder:
