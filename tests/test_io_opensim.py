@@ -59,7 +59,7 @@ def test_kinematic_events_from_ik_agree_with_force_events_of_the_same_walk():
         assert np.allclose(from_angles.strikes, from_force.strikes, atol=0.04)
         # foot off from the ankle comes early by a few % of the cycle (documented)
         late = from_force.offs - from_angles.offs
-        assert np.all((late > 0) & (late < 0.06))
+        assert np.all(np.abs(late) < 0.025)  # s; foot off from the model's toe: measured -2 and -8 ms
 
 
 def test_unrecognized_columns_are_a_warning_not_a_crash():

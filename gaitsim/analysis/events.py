@@ -19,12 +19,18 @@ from scipy.signal import find_peaks
 
 from gaitsim.contact import contact_events
 from gaitsim.gaitdata import GaitTrial
+from gaitsim.io.foot_kinematics import HEIGHT_FRACTION, HEIGHT_SOURCE
 
 #: Shortest plausible stride (s): peaks closer than ~this are one event.
 MIN_STRIDE_S = 0.6
 #: A plate contact and a kinematic event this close (s) are the same event.
 MATCH_S = 0.2
-KINEMATIC_SOURCES = ("markers (Zeni 2008)", "angles")
+KINEMATIC_SOURCES = (
+    "markers (Zeni 2008)",
+    "model foot kinematics (Zeni 2008)",
+    "model foot kinematics (height)",
+    "angles",
+)
 
 
 @dataclass(frozen=True)
@@ -33,7 +39,7 @@ class SideEvents:
 
     strikes: np.ndarray
     offs: np.ndarray
-    source: str  # "file" | "grf" | "markers (Zeni 2008)" | "angles" | "none"
+    source: str  # "file" | "grf" | one of KINEMATIC_SOURCES | "none"
 
 
 def _extrema(time: np.ndarray, signal: np.ndarray, *, maxima: bool) -> np.ndarray:
@@ -65,14 +71,21 @@ def _extrema(time: np.ndarray, signal: np.ndarray, *, maxima: bool) -> np.ndarra
 
 def kinematic_events(trial: GaitTrial, side: str) -> SideEvents | None:
     """Zeni 2008 events from marker positions, else the angle rule; None when neither is possible."""
-    pelvis = trial.meta.get("pelvis_x")
+    # heel/toe from markers, or from posing gaitsim's model with IK coordinates (gaitsim.io.foot_kinematics)
+    pelvis = trial.meta.get("foot_pelvis_x", trial.meta.get("pelvis_x"))
     heel = (trial.meta.get("foot_x") or {}).get(side)
     toe = (trial.meta.get("toe_x") or {}).get(side)
     found = None
+    lowest = (trial.meta.get("foot_lowest_y") or {}).get(side)
+    if trial.meta.get("foot_source") == HEIGHT_SOURCE and lowest is not None:
+        low, high = np.percentile(lowest, [5, 95])
+        level = low + HEIGHT_FRACTION * (high - low)  # m
+        strikes, offs = contact_events(trial.time, -lowest, -level)
+        return SideEvents(strikes, offs, HEIGHT_SOURCE)
     if pelvis is not None and heel is not None and toe is not None:
         strikes = _extrema(trial.time, heel - pelvis, maxima=True)
         offs = _extrema(trial.time, toe - pelvis, maxima=False)
-        found = SideEvents(strikes, offs, "markers (Zeni 2008)")
+        found = SideEvents(strikes, offs, trial.meta.get("foot_source", "markers (Zeni 2008)"))
         if len(strikes) >= 2:
             return found
     hip, knee = trial.angles.get(f"hip_{side}"), trial.angles.get(f"knee_{side}")

@@ -330,6 +330,7 @@ def read_opensim(path: str | Path, *, model: str | Path | None = None) -> GaitTr
     if tx is not None:
         meta["pelvis_x"] = tx
         speed = float(abs(np.polyfit(time, tx, 1)[0]))
+        _add_foot_kinematics(meta, st, conventions, angles)
     if not angles and not grf and not muscles:
         meta["warnings"].append(
             "no recognized columns (sagittal coordinates, ground_force_v*, muscles): nothing to analyse"
@@ -346,6 +347,35 @@ def read_opensim(path: str | Path, *, model: str | Path | None = None) -> GaitTr
         speed=speed if speed and speed > 0.05 else None,
         meta=meta,
     )
+
+
+def _add_foot_kinematics(meta: dict, st: Storage, conventions: list[Convention], angles: dict) -> None:
+    """Heel/toe forward positions by posing gaitsim's model (``meta["foot_x"]``, ``meta["toe_x"]``, m).
+
+    The file's coordinates are first brought to gait9dof18musc signs (rad): ``model = gait2392 sign x
+    (clinical - offset)``, so a Rajagopal-family knee (flexion +) poses the model the right way round.
+    Only sides with hip, knee and ankle; the pelvis origin's x becomes the reference (``foot_pelvis_x``).
+    """
+    from gaitsim.io.foot_kinematics import HEIGHT_SOURCE, SOURCE, foot_positions
+
+    coords = {}
+    for c in conventions:
+        gait2392_sign = COORDINATES[c.coordinate][1]
+        coords[c.coordinate] = np.radians(gait2392_sign * (angles[c.angle] - c.offset))
+    for name in ("pelvis_tx", "pelvis_ty"):
+        if st.column(name) is not None:
+            coords[name] = st.column(name)
+    feet = foot_positions(coords)
+    if not feet["heel"]:
+        return
+    meta["foot_x"], meta["toe_x"] = feet["heel"], feet["toe"]
+    meta["foot_pelvis_x"] = feet["pelvis"]["x"]
+    meta["foot_lowest_y"] = feet["lowest"]
+    meta["foot_source"] = SOURCE
+    # gaitsim's own model (its export writes model=gait9dof18musc): the feet are exactly the model's, so
+    # contact with the ground is seen directly (height rule); any other model (a scaled subject): Zeni
+    if _named_model(st, Path("."))[1] == "gait9dof18musc":
+        meta["foot_source"] = HEIGHT_SOURCE
 
 
 def write_storage(
