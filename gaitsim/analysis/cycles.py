@@ -13,13 +13,15 @@ from typing import Any, Literal
 
 import numpy as np
 
+from gaitsim.model.names import LEG_MUSCLES
+
 N_POINTS = 101
 #: Percent of cycle (or stance) of each normalized sample.
 PCT = np.linspace(0.0, 100.0, N_POINTS)
 ANGLE_NAMES: tuple[str, ...] = ("pelvis_tilt", "hip", "knee", "ankle")
 GRF_NAMES: tuple[str, ...] = ("vertical", "fore_aft")
 #: Muscle abbreviations of the paper, in model order.
-EXCITATION_NAMES: tuple[str, ...] = ("ILPSO", "GMAX", "HAM", "RF", "VAS", "BFSH", "GAS", "SOL", "TA")
+EXCITATION_NAMES: tuple[str, ...] = tuple(abbreviation for _, abbreviation in LEG_MUSCLES)
 #: Spatiotemporal key -> unit.
 SPATIOTEMPORAL_UNITS: dict[str, str] = {
     "speed": "m/s",

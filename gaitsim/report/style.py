@@ -10,6 +10,8 @@ from dataclasses import dataclass
 from matplotlib import colormaps
 from matplotlib.colors import to_hex
 
+from gaitsim.model.names import LEG_MUSCLES
+
 
 @dataclass(frozen=True)
 class Quantity:
@@ -40,18 +42,21 @@ GRFS: tuple[Quantity, ...] = (
     Quantity("grf", "vertical", "Vertical GRF", "body weights", "Down", "Up"),
     Quantity("grf", "fore_aft", "Fore-aft GRF", "body weights", "Post", "Ant"),
 )
-#: The model's nine muscles per leg, in the order of the paper's figures (hip to ankle).
-MUSCLES: tuple[tuple[str, str], ...] = (
-    ("ILPSO", "Iliopsoas"),
-    ("GMAX", "Gluteus maximus"),
-    ("HAM", "Hamstrings"),
-    ("RF", "Rectus femoris"),
-    ("VAS", "Vasti"),
-    ("BFSH", "Biceps fem. short head"),
-    ("GAS", "Gastrocnemius"),
-    ("SOL", "Soleus"),
-    ("TA", "Tibialis anterior"),
-)
+#: Display name of each model muscle (names as in :data:`gaitsim.model.names.LEG_MUSCLES`).
+MUSCLE_TITLES: dict[str, str] = {
+    "iliopsoas": "Iliopsoas",
+    "glut_max": "Gluteus maximus",
+    "hamstrings": "Hamstrings",
+    "rect_fem": "Rectus femoris",
+    "vasti": "Vasti",
+    "bifemsh": "Biceps fem. short head",
+    "gastroc": "Gastrocnemius",
+    "soleus": "Soleus",
+    "tib_ant": "Tibialis anterior",
+}
+#: (paper abbreviation, display name) of the nine muscles per leg, in model order (hip to ankle, as the
+#: paper's figures).
+MUSCLES: tuple[tuple[str, str], ...] = tuple((abbr, MUSCLE_TITLES[muscle]) for muscle, abbr in LEG_MUSCLES)
 EXCITATIONS: tuple[Quantity, ...] = tuple(
     Quantity("excitation", key, f"{name} ({key})", "excitation or EMG (0\u20131)") for key, name in MUSCLES
 )
