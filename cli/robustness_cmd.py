@@ -16,6 +16,7 @@ from gaitsim.errors import InputFileError
 from gaitsim.optimize.executors import make_executor
 from gaitsim.results import read_results
 from gaitsim.scenario import scenario_from_toml
+from gaitsim_cli.options import JsonOption, QuietOption, WorkersOption
 
 
 def robustness_cmd(
@@ -30,9 +31,9 @@ def robustness_cmd(
     ] = 0.05,
     duration: Annotated[float, typer.Option(help="Seconds each replay must walk.")] = 20.0,
     seed: Annotated[int, typer.Option(help="Seed of all the noise.")] = 0,
-    workers: Annotated[int | None, typer.Option(help="Local worker processes (default: all cores).")] = None,
-    json_out: Annotated[bool, typer.Option("--json", help="Print JSON on stdout (no progress).")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
+    workers: WorkersOption = None,
+    json_out: JsonOption = False,
+    quiet: QuietOption = False,
 ) -> None:
     """Survival, fall times and speed spread under initial-state noise, pushes and excitation noise."""
     src = read_results(solution)

@@ -27,17 +27,16 @@ from gaitsim.optimize.job import optimize_to_results
 from gaitsim.results import write_results
 from gaitsim.scenario import Scenario, load_scenario
 from gaitsim.simulation.replay import replay, solution_summary
-
-OutOption = Annotated[Path, typer.Option("-o", "--output", help="Results file to write (.h5).")]
-WeakOption = Annotated[
-    list[str] | None,
-    typer.Option("--weak", help="Muscle weakness NAME=FACTOR, e.g. SOL=0.6 (both legs) or soleus_r=0.6."),
-]
-SpeedOption = Annotated[
-    str | None, typer.Option("--speed", help="Target speed in m/s, or 'free' (no velocity cost).")
-]
-QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")]
-JsonOption = Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout (implies --quiet).")]
+from gaitsim_cli.options import (
+    HorizonOption,
+    JsonOption,
+    OutOption,
+    QuietOption,
+    SchedulerOption,
+    SpeedOption,
+    WeakOption,
+    WorkersOption,
+)
 
 
 def _parse_speed(text: str) -> float:
@@ -169,15 +168,13 @@ def simulate(
     weak: WeakOption = None,
     generations: Annotated[int | None, typer.Option(help="CMA-ES generations (paper: 1000).")] = None,
     popsize: Annotated[int | None, typer.Option(help="CMA-ES population size (paper: 16).")] = None,
-    duration: Annotated[float | None, typer.Option(help="Simulated horizon per evaluation (s).")] = None,
+    duration: HorizonOption = None,
     seed: Annotated[int | None, typer.Option(help="Seed of the random start and of CMA-ES.")] = None,
     init: Annotated[
         Path | None, typer.Option(help="Start from this solution/results file instead of random values.")
     ] = None,
-    workers: Annotated[int | None, typer.Option(help="Local worker processes (default: all cores).")] = None,
-    scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address, e.g. tcp://host:8786 (instead of --workers).")
-    ] = None,
+    workers: WorkersOption = None,
+    scheduler: SchedulerOption = None,
     resume: Annotated[bool, typer.Option(help="Continue the run checkpointed beside OUTPUT.")] = False,
     set_: Annotated[
         list[str] | None, typer.Option("--set", help="Override any scenario field: SECTION.KEY=VALUE.")
@@ -285,9 +282,9 @@ def sweep_cmd(
         Path | None, typer.Option("--scenario", help="Scenario TOML (default: the seed solution's).")
     ] = None,
     generations: Annotated[int | None, typer.Option(help="CMA-ES generations per speed.")] = None,
-    duration: Annotated[float | None, typer.Option(help="Simulated horizon per evaluation (s).")] = None,
-    workers: Annotated[int | None, typer.Option(help="Local worker processes (default: all cores).")] = None,
-    scheduler: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
+    duration: HorizonOption = None,
+    workers: WorkersOption = None,
+    scheduler: SchedulerOption = None,
     quiet: QuietOption = False,
     json_out: JsonOption = False,
 ) -> None:

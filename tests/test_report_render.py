@@ -173,15 +173,7 @@ def test_subject_only_report_renders_in_chromium(subject_written, tmp_path):
     dom = _chromium(html, tmp_path, "--dump-dom")
     assert dom.returncode == 0, dom.stderr[-500:]
     ids = re.findall(r'<section id="([a-z_]+)"', dom.stdout)
-    assert ids == [
-        "inputs",
-        "spatiotemporal",
-        "kinematics",
-        "kinetics",
-        "excitations",
-        "comparison",
-        "scores",
-    ]
+    assert ids == list(SUBJECT_SECTION_IDS)
     shot = tmp_path / "shot.png"
     done = _chromium(html, tmp_path, f"--screenshot={shot}", "--window-size=1200,3000")
     assert done.returncode == 0 and shot.is_file(), done.stderr[-500:]
