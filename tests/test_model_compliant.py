@@ -254,3 +254,62 @@ def test_step_is_deterministic(compliant):
             C.step(compliant.model, data, mus, rng.uniform(0, 1, 18), 4)
         runs.append(np.concatenate([data.qpos, data.qvel, mus.fibre_length, mus.tendon_force]))
     assert np.array_equal(runs[0], runs[1])
+
+
+# -- the compiled kernel -----------------------------------------------------------------------------
+def _random_pair(params, rng, iterations):
+    """Two muscle sets in one random state (MTU lengths, activations, fibres off equilibrium, phi)."""
+    pair = [C.CompliantMuscles(params, 0.0025, iterations) for _ in range(2)]
+    mtu = params.lslack * (1 + rng.uniform(-0.05, 0.08, 18)) + params.lopt * rng.uniform(0.4, 1.5, 18)
+    activation = rng.uniform(0.0, 1.0, 18)
+    offset, phi = rng.uniform(-0.05, 0.05, 18), rng.uniform(-0.2, 1.4, 18)
+    for mus in pair:
+        mus.reset(mtu, activation)
+        mus.fibre_length[:] += offset
+        mus._phi[:] = phi
+    return pair, mtu + params.lopt * rng.uniform(-0.03, 0.03, 18)
+
+
+def test_kernel_equals_the_numpy_reference(params):
+    """The compiled step (numba) against update_reference / activate_reference on random states: equal to
+    rounding (1e-12 relative), activation bit for bit."""
+    if C.CompliantMuscles(params, 0.0025).kernel is None:
+        pytest.skip("numba not installed: the numpy reference is the implementation")
+    rng = np.random.default_rng(3)
+    worst = 0.0
+    for trial in range(200):
+        (fast, ref), mtu = _random_pair(params, rng, 1 + trial % 5)
+        out = np.zeros(18)
+        assert fast.update(mtu, out) is fast.tendon_force
+        ref.update_reference(mtu)
+        assert np.array_equal(out, fast.tendon_force)
+        excitation = rng.uniform(0.0, 1.0, 18)
+        fast.activate(excitation)
+        ref.activate_reference(excitation)
+        assert np.array_equal(fast.activation, ref.activation)
+        worst = max(worst, (np.abs(fast._state - ref._state) / np.maximum(1.0, np.abs(ref._state))).max())
+    assert worst < 1e-12
+    (fast, ref), _ = _random_pair(params, rng, 3)
+    nan_mtu = np.full(18, np.nan)  # non-finite input gives a non-finite force (Episode's fall reason)
+    assert np.isnan(fast.update(nan_mtu)).all() and np.isnan(ref.update_reference(nan_mtu)).all()
+
+
+def test_numpy_fallback_steps_like_the_kernel(compliant):
+    """Without the kernel (numba missing) step() runs the reference and gives the same walk to rounding."""
+    runs = []
+    for use_kernel in (True, False):
+        data = mujoco.MjData(compliant.model)
+        place_on_ground(compliant, compliant.model, data, STANDING_POSE)
+        mujoco.mj_forward(compliant.model, data)
+        mus = C.CompliantMuscles.for_model(compliant)
+        if not use_kernel:
+            mus.kernel = None
+        mus.reset(data.actuator_length, 0.0)
+        rng = np.random.default_rng(7)
+        for _ in range(20):
+            C.step(compliant.model, data, mus, rng.uniform(0, 1, 18), 4)
+        assert np.array_equal(data.ctrl, mus.tendon_force)
+        runs.append(
+            np.concatenate([data.qpos, data.qvel, mus.fibre_length, mus.tendon_force / mus.params.fmax])
+        )
+    assert np.allclose(runs[0], runs[1], rtol=0, atol=1e-9)

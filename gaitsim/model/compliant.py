@@ -1,4 +1,9 @@
-"""Compliant-tendon muscles: OpenSim's Thelen2003Muscle as vectorized numpy over the 18 muscles.
+"""Compliant-tendon muscles: OpenSim's Thelen2003Muscle over the 18 muscles.
+
+The physics-step update runs as a compiled numba kernel (:mod:`gaitsim.model._compliant_kernel`, scalar
+loops over the muscles, 10-15x faster than numpy on arrays of 18, whose per-call overhead dominated); the
+numpy form of the same operations (:meth:`CompliantMuscles.update_reference`) is its reference in the
+tests and runs where numba is not installed. Both are deterministic; they agree to rounding (1e-12).
 
 The .osim muscles have elastic tendons (strain 4.9 % at F_max, 10 % for GAS/SOL); MuJoCo's native muscle
 is rigid. Here each muscle carries one more state, the normalized fibre length ``l = l_M / L_opt``, and the
@@ -51,6 +56,42 @@ MAX_PENNATION = math.acos(0.1)
 #: Newton iterations per backward-Euler step, a fixed number (cost and determinism); docs/model.md
 #: gives the measured solver error (3 against 10 iterations).
 NEWTON_ITERATIONS = 3
+#: row layouts of CompliantMuscles' constant and state arrays (gaitsim.model._compliant_kernel's)
+_CONST_ROWS = (
+    "lmin",
+    "sin2",
+    "inv_ls",
+    "lopt_over_ls",
+    "e_toe",
+    "toe_k",
+    "neg_toe_ck_k2",
+    "klin",
+    "neg_inv_gamma",
+    "kpe_e0",
+    "pe_scale",
+    "dpe_scale",
+    "phi_max",
+    "conc_d",
+    "ecc_dc",
+    "ecc_dd",
+    "vmax_dt",
+    "lslack",
+    "fmax",
+    "tau_act",
+    "tau_deact",
+)
+_STATE_ROWS = ("activation", "fibre_length", "fibre_velocity", "fibre_force", "tendon_force", "phi")
+
+
+@functools.cache
+def _kernel_module():
+    """The numba kernels, imported on first use (numba's import and compilation cost only the compliant
+    model's users), or None where numba is not installed."""
+    try:
+        from gaitsim.model import _compliant_kernel
+    except ImportError:
+        return None
+    return _compliant_kernel
 
 
 @dataclass(frozen=True)
@@ -247,12 +288,15 @@ class CompliantMuscles:
             raise ValueError(f"iterations must be >= 1, got {iterations}")
         self.iterations = int(iterations)
         n = p.fmax.shape[0]
-        self.activation = np.zeros(n)
-        self.fibre_length = np.ones(n)
-        self.fibre_velocity = np.zeros(n)
-        self.fibre_force = np.zeros(n)
-        self.tendon_force = np.zeros(n)
-        # constants of the Newton step, folded so that each step costs as few numpy calls as possible
+        # the state, one row per quantity (the compiled kernel takes it whole); the attributes are views
+        self._state = np.zeros((len(_STATE_ROWS), n))
+        self.activation, self.fibre_length, self.fibre_velocity, self.fibre_force, self.tendon_force = (
+            self._state[:5]
+        )
+        self._phi = self._state[5]
+        self.fibre_length[:] = 1.0
+        self._phi[:] = 1.0
+        # constants of the Newton step, folded so that each step costs as few operations as possible
         self._lmin = p.min_fibre_length
         self._sin2 = p.sin_pennation**2
         self._inv_ls = 1.0 / p.lslack
@@ -274,12 +318,16 @@ class CompliantMuscles:
         self._conc_d = 1.0 / p.af
         self._ecc_dc = k * p.flen - 1.0
         self._ecc_dd = -k - 1.0 / p.af
-        self._phi = np.ones(n)
         self._no_lower, self._no_upper = np.full(n, -1e6), np.full(n, 1e6)  # finite: no inf - inf
         self._vmax_dt = p.vmax * self.dt
         self._inv_dt = 1.0 / self.dt
         self._tau_act = p.tau_act
         self._tau_deact = p.tau_deact
+        self._lslack = p.lslack
+        self._fmax = p.fmax
+        self._const = np.ascontiguousarray(np.stack([getattr(self, f"_{row}") for row in _CONST_ROWS]))
+        #: the compiled kernels (gaitsim.model._compliant_kernel), or None: numba missing, numpy reference
+        self.kernel = _kernel_module()
 
     @classmethod
     def for_model(cls, gm: GaitModel) -> CompliantMuscles:
@@ -295,12 +343,35 @@ class CompliantMuscles:
         a = np.maximum(self.activation, MIN_ACTIVATION)
         self.fibre_length[:] = static_equilibrium(p, a, np.asarray(mtu_length, dtype=float))
         self.fibre_velocity[:] = 0.0
-        self._phi = np.ones_like(self._phi)
+        self._phi[:] = 1.0
         _, ft, fm = _balance(p, a, self.fibre_length, mtu_length, None)
         self.tendon_force[:] = p.fmax * ft
         self.fibre_force[:] = fm
 
-    def update(self, mtu_length: np.ndarray) -> np.ndarray:
+    def update(self, mtu_length: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """One backward-Euler step of the fibres to the current MTU lengths (m); returns ``tendon_force``,
+        also written into ``out`` if given (MuJoCo's ``ctrl``). The compiled kernel where numba is
+        installed, else :meth:`update_reference`, the same operations in numpy."""
+        kernel = self.kernel
+        if kernel is None:
+            self.update_reference(mtu_length)
+            if out is not None:
+                out[:] = self.tendon_force
+            return self.tendon_force
+        mtu_length = np.ascontiguousarray(mtu_length, dtype=float)
+        kernel.update(
+            self._const,
+            self._state,
+            mtu_length,
+            self._toe_c,
+            MIN_ACTIVATION,
+            self._inv_dt,
+            self.iterations,
+            self.tendon_force if out is None else out,
+        )
+        return self.tendon_force
+
+    def update_reference(self, mtu_length: np.ndarray) -> np.ndarray:
         """One backward-Euler step of the fibres to the current MTU lengths (m); returns ``tendon_force``.
 
         The unknown is the force-velocity multiplier phi = f_V(u) of the step, u = (l - l_prev) / (v_max
@@ -347,7 +418,7 @@ class CompliantMuscles:
             dphi = np.where(step_ok, newton, 0.5 * (lo + hi)) - phi
             phi = phi + dphi
         dl = dl * dphi
-        self._phi = phi
+        self._phi[:] = phi
         ft = ft + dft_dl * dl
         lf = lf + dl
         self.tendon_force[:] = self.params.fmax * ft
@@ -361,7 +432,17 @@ class CompliantMuscles:
 
         ``excitation`` must lie in [0, 1] (:func:`step` clips it); written as MuJoCo evaluates it
         (act_dot = x / tau, act += act_dot * dt), so activations equal the rigid model's bit for bit.
+        Compiled where numba is installed, else :meth:`activate_reference`.
         """
+        if self.kernel is None:
+            self.activate_reference(excitation)
+        else:
+            self.kernel.activate(
+                self._const, self._state, np.ascontiguousarray(excitation, dtype=float), self.dt
+            )
+
+    def activate_reference(self, excitation: np.ndarray) -> None:
+        """:meth:`activate` in numpy (the reference of the compiled kernel)."""
         a = self.activation
         x = excitation - a
         s = 0.5 + 1.5 * a
@@ -382,8 +463,20 @@ def step(
     ctrl = data.ctrl
     lengths = data.actuator_length
     excitation = np.minimum(np.maximum(excitation, 0.0), 1.0)
+    kernel = muscles.kernel
+    if kernel is None:
+        for _ in range(nstep):
+            mujoco.mj_step1(model, data)
+            muscles.update(lengths, ctrl)
+            mujoco.mj_step2(model, data)
+            muscles.activate(excitation)
+        return
+    # the compiled path with its arguments bound once: per physics step two MuJoCo and two kernel calls
+    update, activate, step1, step2 = kernel.update, kernel.activate, mujoco.mj_step1, mujoco.mj_step2
+    const, state, dt = muscles._const, muscles._state, muscles.dt
+    args = (muscles._toe_c, MIN_ACTIVATION, muscles._inv_dt, muscles.iterations, ctrl)
     for _ in range(nstep):
-        mujoco.mj_step1(model, data)
-        ctrl[:] = muscles.update(lengths)
-        mujoco.mj_step2(model, data)
-        muscles.activate(excitation)
+        step1(model, data)
+        update(const, state, lengths, *args)
+        step2(model, data)
+        activate(const, state, excitation, dt)
