@@ -16,6 +16,7 @@ from pathlib import Path
 from gaitsim.errors import GaitsimError, InputFileError
 from gaitsim.paths import reference_file
 from gaitsim.report.inputs import paper_weakness
+from gaitsim.scenario import is_free_speed
 
 SOLUTIONS_DIR = ("solutions",)
 FREE_SPEED_GLOB = "free_speed*.h5"
@@ -65,8 +66,12 @@ class Replayed:
 
     solution: Path
     results: Path
-    target_speed: float | None
+    target_speed: float  #: m/s; 0 = free speed
     weakness: dict[str, float]
+
+    @property
+    def free_speed(self) -> bool:
+        return is_free_speed(self.target_speed)
 
 
 def run_showcase(
@@ -88,7 +93,7 @@ def run_showcase(
             echo(f"replaying {solution.name} ...")
             results = replay_file(solution, Path(tmp) / solution.name)
             res = read_results(results)
-            replayed.append(Replayed(solution, results, res.target_speed, dict(res.weakness)))
+            replayed.append(Replayed(solution, results, res.target_speed, res.weakness))
         for name, title, group in showcase_groups(replayed):
             echo(f"writing {name} ({len(group)} inputs) ...")
             written += _write_pair(out_dir, name, title, [r.results for r in group], echo)
@@ -108,14 +113,18 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
     Free speed vs normative (paper Fig 3); the speed sweep, free speed included (Figs 4–6); one group
     per set of weakened muscles beside the full-strength free-speed walk (GAS: Figs 7–8, SOL: Figs 9–10).
     """
-    free = [r for r in replayed if r.target_speed is None and not r.weakness][:1]
+    free = [r for r in replayed if r.free_speed and not r.weakness][:1]
     groups = []
     if free:
         groups.append(("free_speed", "Free-speed walking against normative data (paper Fig 3)", free))
-    sweep = [r for r in replayed if r.target_speed is not None and not r.weakness]
+    sweep = [r for r in replayed if not r.free_speed and not r.weakness]
     if sweep:
         groups.append(
-            ("speed_sweep", "Walking speed sweep (paper Figs 4\u20136)", free + sorted(sweep, key=_speed))
+            (
+                "speed_sweep",
+                "Walking speed sweep (paper Figs 4\u20136)",
+                free + sorted(sweep, key=lambda r: r.target_speed),
+            )
         )
     by_muscles: dict[str, list[Replayed]] = {}
     for r in replayed:
@@ -134,10 +143,6 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
 def _weakness_key(weakness: dict[str, float]) -> str:
     """Weakened muscles as the paper names them: both legs of soleus -> "SOL"; else the muscle names."""
     return "+".join(sorted(paper_weakness(weakness)))
-
-
-def _speed(r: Replayed) -> float:
-    return float(r.target_speed or 0.0)
 
 
 def _write_pair(out_dir: Path, name: str, title: str, inputs: list[Path], echo) -> list[Path]:

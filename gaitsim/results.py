@@ -19,13 +19,15 @@ import numpy as np
 
 import gaitsim
 from gaitsim.atomic import atomic_path
-from gaitsim.errors import InputFileError
+from gaitsim.errors import ConfigError, InputFileError
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.model.names import COORDINATES
+from gaitsim.scenario import Scenario, is_free_speed, scenario_from_toml
 from gaitsim.simulation.trajectory import Trajectory
 from gaitsim.walking import window_speed
 
-SCHEMA_VERSION = 1
+#: 2: target speed, weakness and seed only in the stored scenario (1 repeated them as root attributes)
+SCHEMA_VERSION = 2
 COORDINATE_NAMES: tuple[str, ...] = COORDINATES  #: order of state/qpos columns
 JOINT_KEYS: tuple[str, ...] = ("hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l")
 EVENT_NAMES: tuple[str, ...] = ("foot_strike_r", "foot_off_r", "foot_strike_l", "foot_off_l")
@@ -33,14 +35,15 @@ EVENT_NAMES: tuple[str, ...] = ("foot_strike_r", "foot_off_r", "foot_strike_l", 
 
 @dataclass
 class Results:
-    """One simulated (and possibly optimized) walk; see docs/results-schema.md."""
+    """One simulated (and possibly optimized) walk; see docs/results-schema.md.
+
+    Target speed, weakness and seed are the stored scenario's (read-only properties); ``legacy`` holds
+    them as a schema-1 file's root attributes stated them, used only when its scenario no longer parses.
+    """
 
     scenario_toml: str
-    seed: int
     params: np.ndarray  #: (37,) normalized controller parameters
     init_state: np.ndarray  #: (12,) initial-state values (osim-rl INIT_POSE order, m/s, m, rad)
-    target_speed: float | None  #: m/s, None = free speed
-    weakness: dict[str, float] = field(default_factory=dict)
     fell: bool = False
     fall_reason: str = ""
     duration: float = 0.0  #: simulated time before the end or the fall (s)
@@ -53,6 +56,42 @@ class Results:
     optimization: dict[str, np.ndarray] = field(default_factory=dict)  #: per generation: best, mean, ...
     gaitsim_version: str = gaitsim.__version__
     provenance: dict[str, Any] = field(default_factory=dict)
+    legacy: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def scenario(self) -> Scenario | None:
+        """The stored scenario, parsed once per text; None when it does not parse (an old file's)."""
+        cached = self.__dict__.get("_scenario")
+        if cached is None or cached[0] != self.scenario_toml:
+            try:
+                parsed = scenario_from_toml(self.scenario_toml, source="stored scenario")
+            except ConfigError:
+                parsed = None
+            cached = self.__dict__["_scenario"] = (self.scenario_toml, parsed)
+        return cached[1]
+
+    @property
+    def target_speed(self) -> float:
+        """Target speed (m/s) of the walk's scenario; 0 = free speed (:attr:`free_speed`)."""
+        s = self.scenario
+        return s.task.target_speed if s is not None else float(self.legacy.get("target_speed", 0.0))
+
+    @property
+    def free_speed(self) -> bool:
+        """True when the walk had no target speed."""
+        return is_free_speed(self.target_speed)
+
+    @property
+    def weakness(self) -> dict[str, float]:
+        """Muscle name -> factor on max isometric force, of the walk's scenario (sorted by name)."""
+        s = self.scenario
+        return dict(sorted((s.model.weakness if s is not None else self.legacy.get("weakness", {})).items()))
+
+    @property
+    def seed(self) -> int:
+        """Seed of the random start and CMA-ES, of the walk's scenario."""
+        s = self.scenario
+        return s.optimizer.seed if s is not None else int(self.legacy.get("seed", 0))
 
 
 def write_results(path: str | Path, res: Results) -> Path:
@@ -63,9 +102,6 @@ def write_results(path: str | Path, res: Results) -> Path:
         a["schema_version"] = SCHEMA_VERSION
         a["gaitsim_version"] = res.gaitsim_version
         a["scenario"] = res.scenario_toml
-        a["seed"] = int(res.seed)
-        a["target_speed"] = "free" if res.target_speed is None else float(res.target_speed)
-        a["weakness"] = json.dumps(res.weakness, sort_keys=True)
         a["fell"] = bool(res.fell)
         a["fall_reason"] = res.fall_reason
         a["duration"] = float(res.duration)
@@ -176,15 +212,11 @@ def read_results(path: str | Path) -> Results:
 
 def _read(f: h5py.File) -> Results:
     a = f.attrs
-    ts = a.get("target_speed", "free")
-    target = None if _str(ts) == "free" else float(ts)
     res = Results(
         scenario_toml=_str(a["scenario"]),
-        seed=int(a["seed"]),
         params=np.asarray(f["solution/params"][()], dtype=np.float64),
         init_state=np.asarray(f["solution/init_state"][()], dtype=np.float64),
-        target_speed=target,
-        weakness=json.loads(_str(a.get("weakness", "{}"))),
+        legacy=_legacy_attributes(a),
         fell=bool(a.get("fell", False)),
         fall_reason=_str(a.get("fall_reason", "")),
         duration=float(a.get("duration", 0.0)),
@@ -211,6 +243,19 @@ def _read(f: h5py.File) -> Results:
         res.trajectory = tr
         res.events = {k: f["events"][k][()] for k in f["events"]}
     return res
+
+
+def _legacy_attributes(a: h5py.AttributeManager) -> dict[str, Any]:
+    """Target speed (m/s, 0 = free; schema 1 wrote ``"free"``), weakness and seed of a schema-1 file."""
+    legacy: dict[str, Any] = {}
+    if "target_speed" in a:
+        ts = _str(a["target_speed"])
+        legacy["target_speed"] = 0.0 if ts == "free" else float(ts)
+    if "weakness" in a:
+        legacy["weakness"] = json.loads(_str(a["weakness"]))
+    if "seed" in a:
+        legacy["seed"] = int(a["seed"])
+    return legacy
 
 
 def load_trial(path: str | Path) -> GaitTrial:

@@ -54,7 +54,12 @@ class TaskConfig:
 
     @property
     def free_speed(self) -> bool:
-        return self.target_speed <= 0.0
+        return is_free_speed(self.target_speed)
+
+
+def is_free_speed(target_speed: float) -> bool:
+    """Whether a target speed (m/s) means free speed: gaitsim's one encoding of it is 0."""
+    return target_speed <= 0.0
 
 
 @dataclass(frozen=True)

@@ -81,11 +81,9 @@ def results() -> Results:
     for s in ("r", "l"):
         ev[f"foot_strike_{s}"], ev[f"foot_off_{s}"] = events(s)
     return Results(
-        scenario_toml='name = "synthetic"\n',
-        seed=1,
+        scenario_toml=f'name = "synthetic"\n\n[task]\ntarget_speed = {SPEED}\n\n[optimizer]\nseed = 1\n',
         params=np.ones(37),
         init_state=np.zeros(12),
-        target_speed=SPEED,
         duration=DURATION,
         body_mass=MASS,
         body_weight=MASS * 9.80665,

@@ -174,7 +174,7 @@ def _solution_only(path):
     """A shipped-solution-like file: parameters and scenario, no time series."""
     return write_results(
         path,
-        Results(scenario_toml="", seed=1, params=np.ones(37), init_state=np.zeros(12), target_speed=None),
+        Results(scenario_toml="", params=np.ones(37), init_state=np.zeros(12)),
     )
 
 

@@ -14,7 +14,7 @@ from gaitsim_cli.app import app
 runner = CliRunner()
 
 
-def _replayed(name: str, target: float | None = None, **weakness: float) -> Replayed:
+def _replayed(name: str, target: float = 0.0, **weakness: float) -> Replayed:
     return Replayed(Path(f"{name}.h5"), Path(f"/tmp/{name}.h5"), target, weakness)
 
 
@@ -74,7 +74,7 @@ def test_showcase_command_writes_the_committed_set(tmp_path):
 
 
 def test_weakness_stored_per_leg_groups_with_the_papers_figures():
-    per_leg = Replayed(Path("weak_SOL0.6.h5"), Path("/tmp/x.h5"), None, {"soleus_r": 0.6, "soleus_l": 0.6})
+    per_leg = Replayed(Path("weak_SOL0.6.h5"), Path("/tmp/x.h5"), 0.0, {"soleus_r": 0.6, "soleus_l": 0.6})
     assert [stem for stem, _, _ in showcase_groups([_replayed("free_speed"), per_leg])] == [
         "free_speed",
         "sol_weakness",

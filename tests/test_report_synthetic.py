@@ -14,6 +14,7 @@ from gaitsim.model import MUSCLE_NAMES
 from gaitsim.report.content import build_report
 from gaitsim.report.inputs import load_input
 from gaitsim.results import COORDINATE_NAMES, Results, Trajectory, write_results
+from gaitsim.scenario import Scenario
 
 STRIDE_S = 1.1
 FIRST_STRIKE_S = 0.2
@@ -28,7 +29,7 @@ def write_walk(
     speed: float = 1.25,
     strides: int = 4,
     weakness: dict[str, float] | None = None,
-    target_speed: float | None = None,
+    target_speed: float = 0.0,  # m/s; 0 = free speed
     knee_peak_deg: float = 60.0,
     generations: int = 0,
     scenario_name: str = "synthetic",
@@ -79,13 +80,13 @@ def write_walk(
     optimization = (
         {"best": 100 - 90 * np.exp(-gens / 10), "mean": 80 - 90 * np.exp(-gens / 10)} if generations else {}
     )
+    scenario = Scenario(name=scenario_name).replace(
+        task={"target_speed": target_speed}, model={"weakness": dict(weakness or {})}, optimizer={"seed": 7}
+    )
     res = Results(
-        scenario_toml=f'name = "{scenario_name}"\n',
-        seed=7,
+        scenario_toml=scenario.to_toml(),
         params=np.ones(37),
         init_state=np.zeros(12),
-        target_speed=target_speed,
-        weakness=dict(weakness or {}),
         duration=float(t[-1]),
         body_mass=BODY_MASS,
         body_weight=weight,

@@ -9,6 +9,8 @@ import pytest
 from gaitsim.errors import InputFileError
 from gaitsim.results import SCHEMA_VERSION, Results, Trajectory, load_trial, read_results, write_results
 
+SCENARIO = 'name = "x"\n\n[model]\nweakness = { soleus_r = 0.6 }\n\n[optimizer]\nseed = 3\n'
+
 
 def _results(n: int = 50) -> Results:
     t = np.arange(n) * 0.01
@@ -26,12 +28,9 @@ def _results(n: int = 50) -> Results:
     names = tuple(f"m{i}" for i in range(18))
     rng = np.random.default_rng(0)
     return Results(
-        scenario_toml='name = "x"\n',
-        seed=3,
+        scenario_toml=SCENARIO,
         params=rng.random(37) + 1e-16,
         init_state=rng.random(12),
-        target_speed=None,
-        weakness={"soleus_r": 0.6},
         fell=True,
         fall_reason="pelvis below 0.60 m",
         duration=0.49,
@@ -58,9 +57,6 @@ def test_documented_layout(tmp_path):
         for attr in (
             "gaitsim_version",
             "scenario",
-            "seed",
-            "target_speed",
-            "weakness",
             "fell",
             "fall_reason",
             "duration",
@@ -68,7 +64,9 @@ def test_documented_layout(tmp_path):
             "schema_version",
         ):
             assert attr in f.attrs, attr
-        assert f.attrs["target_speed"] == "free"
+        # target speed, weakness and seed live in the stored scenario only (schema 2)
+        assert not {"seed", "target_speed", "weakness"} & set(f.attrs)
+        assert f.attrs["scenario"] == SCENARIO
         for ds in (
             "time",
             "pelvis/tx",
@@ -107,13 +105,49 @@ def test_round_trip_is_lossless(tmp_path):
     back = read_results(write_results(tmp_path / "r.h5", src))
     assert np.array_equal(back.params, src.params)  # bit for bit
     assert back.params.dtype == np.float64
-    assert back.weakness == {"soleus_r": 0.6} and back.fell and back.target_speed is None
+    assert back.weakness == {"soleus_r": 0.6} and back.fell
+    assert back.target_speed == 0.0 and back.free_speed and back.seed == 3
     assert np.array_equal(back.trajectory.qpos, src.trajectory.qpos)
     assert back.reward["total"] == 1.5
     trial = load_trial(tmp_path / "r.h5")
     assert trial.angles["knee_r"][0] == pytest.approx(30.0)
     assert trial.speed == pytest.approx(1.3)
     assert trial.grf["right"].shape == (50, 2)
+
+
+def test_target_speed_weakness_and_seed_are_the_stored_scenarios():
+    res = _results()
+    res.scenario_toml = "[task]\ntarget_speed = 1.3\n[optimizer]\nseed = 8\n"
+    assert (res.target_speed, res.free_speed, res.weakness, res.seed) == (1.3, False, {}, 8)
+
+
+@pytest.mark.parametrize(
+    ("scenario", "expected"),
+    [
+        (SCENARIO, (0.0, True, {"soleus_r": 0.6}, 3)),  # the stored scenario decides
+        ("[tsk]\n", (1.2, False, {"gastroc_l": 0.8}, 11)),  # it no longer parses: the old attributes
+    ],
+)
+def test_schema_1_files_are_read(tmp_path, scenario, expected):
+    path = write_results(tmp_path / "r.h5", _results())
+    with h5py.File(path, "a") as f:  # as schema 1 wrote it: the three repeated as root attributes
+        f.attrs["schema_version"] = 1
+        f.attrs["scenario"] = scenario
+        f.attrs["seed"] = 11
+        f.attrs["target_speed"] = 1.2
+        f.attrs["weakness"] = '{"gastroc_l": 0.8}'
+    back = read_results(path)
+    assert (back.target_speed, back.free_speed, back.weakness, back.seed) == expected
+
+
+def test_schema_1_free_speed_attribute_reads_as_zero(tmp_path):
+    path = write_results(tmp_path / "r.h5", _results())
+    with h5py.File(path, "a") as f:
+        f.attrs["schema_version"] = 1
+        f.attrs["scenario"] = "[tsk]\n"
+        f.attrs["target_speed"] = "free"
+    back = read_results(path)
+    assert back.target_speed == 0.0 and back.free_speed
 
 
 def test_newer_schema_is_refused(tmp_path):

@@ -266,7 +266,7 @@ def _scenario_words(inp: ReportInput) -> str:
     sim = inp.simulation
     if sim is None:
         return f"{inp.name}: measured ({inp.cycles.kind})"
-    speed = "free speed" if sim.target_speed is None else f"target speed {sim.target_speed:.2f} m/s"
+    speed = "free speed" if sim.free_speed else f"target speed {sim.target_speed:.2f} m/s"
     name = f"{sim.scenario_name}: " if sim.scenario_name else ""
     return f"{name}{speed}, weakness {describe_weakness(sim.weakness)}"
 
@@ -315,7 +315,7 @@ def _label(inp: ReportInput) -> str:
         return Path(inp.name).stem if inp.sha256 else inp.name
     if sim.weakness:
         return f"weak {describe_weakness(sim.weakness)}"
-    if sim.target_speed is not None:
+    if not sim.free_speed:
         return f"target {sim.target_speed:.2f} m/s"
     return sim.scenario_name or "free speed"
 

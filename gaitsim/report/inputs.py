@@ -17,6 +17,7 @@ import numpy as np
 
 from gaitsim.analysis import GaitCycles, load_cycles
 from gaitsim.errors import InputFileError
+from gaitsim.scenario import is_free_speed
 
 _HASH_CHUNK = 1 << 20
 
@@ -25,7 +26,7 @@ _HASH_CHUNK = 1 << 20
 class SimulationInfo:
     """The scenario of a results file, as the report header states it."""
 
-    target_speed: float | None  # m/s; None = free speed
+    target_speed: float  # m/s; 0 = free speed (:attr:`free_speed`)
     weakness: dict[str, float]
     seed: int
     duration: float  # s simulated
@@ -35,6 +36,10 @@ class SimulationInfo:
     scenario_name: str
     best: np.ndarray = field(default_factory=lambda: np.empty(0))  # reward per generation
     mean: np.ndarray = field(default_factory=lambda: np.empty(0))
+
+    @property
+    def free_speed(self) -> bool:
+        return is_free_speed(self.target_speed)
 
 
 @dataclass(frozen=True)
@@ -94,7 +99,7 @@ def _simulation_info(res) -> SimulationInfo:
     opt = res.optimization or _replayed_history(res.provenance)
     return SimulationInfo(
         target_speed=res.target_speed,
-        weakness=dict(res.weakness),
+        weakness=res.weakness,
         seed=res.seed,
         duration=res.duration,
         fell=res.fell,

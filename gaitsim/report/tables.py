@@ -62,7 +62,7 @@ def inputs_table(inputs: Sequence[ReportInput], labels: Sequence[str]) -> Table:
         sim = inp.simulation
         target = DASH
         if sim is not None:
-            target = "free" if sim.target_speed is None else f"{sim.target_speed:.2f}"
+            target = "free" if sim.free_speed else f"{sim.target_speed:.2f}"
         cycles = "/".join(str(inp.cycles.side(s).n_cycles) for s in ("r", "l"))
         outcome = DASH
         if sim is not None:

@@ -45,11 +45,8 @@ def outcome_to_results(
     reward["total"] = outcome.reward
     return Results(
         scenario_toml=scenario.to_toml(),
-        seed=scenario.optimizer.seed,
         params=np.asarray(params, dtype=np.float64),
         init_state=np.asarray(init_state, dtype=np.float64),
-        target_speed=None if scenario.task.free_speed else scenario.task.target_speed,
-        weakness=dict(scenario.model.weakness),
         fell=outcome.fell,
         fall_reason=outcome.fall_reason,
         duration=outcome.duration,
@@ -76,7 +73,10 @@ def replay(
     weakness: dict[str, float] | None = None,
     target_speed: float | None = None,
 ) -> Results:
-    """Simulate a stored solution again (no optimization), with optional overrides."""
+    """Simulate a stored solution again (no optimization), with optional overrides.
+
+    ``None`` keeps the stored value; ``target_speed=0.0`` is free speed.
+    """
     src = read_results(solution)
     try:
         scenario = scenario_from_toml(src.scenario_toml, source=str(solution))
@@ -100,9 +100,7 @@ def replay(
         )
     outcome = run_episode(scenario, src.params, src.init_state, record=True)
     provenance = {"kind": "replay", "solution": str(solution), "solution_provenance": src.provenance}
-    res = outcome_to_results(scenario, src.params, src.init_state, outcome, provenance=provenance)
-    res.seed = src.seed
-    return res
+    return outcome_to_results(scenario, src.params, src.init_state, outcome, provenance=provenance)
 
 
 def replay_file(solution: str | Path, out: str | Path, *, duration: float | None = None) -> Path:
@@ -117,7 +115,8 @@ def solution_summary(res: Results) -> dict:
         "fall_reason": res.fall_reason,
         "duration_s": res.duration,
         "reward": res.reward.get("total"),
-        "target_speed_m_s": res.target_speed if res.target_speed is not None else "free",
+        "target_speed_m_s": res.target_speed,  # 0 = free speed
+        "free_speed": res.free_speed,
         "weakness": res.weakness,
         "seed": res.seed,
         "events": {k: len(v) for k, v in res.events.items()},
