@@ -69,8 +69,15 @@ class GaitTrial:
     body_mass: float | None = None  # kg
     height: float | None = None  # m
     speed: float | None = None  # m/s, mean forward speed when known
+    #: (T,) m, forward position of the pelvis (along the progression): stride lengths and speeds
+    pelvis_x: np.ndarray | None = None
+    #: side ("r"/"l") -> (T,) m, forward position of the heel (markers or a posed model): Zeni events
+    heel_x: dict[str, np.ndarray | None] = field(default_factory=dict)
+    #: side -> (T,) m, forward position of the toe
+    toe_x: dict[str, np.ndarray | None] = field(default_factory=dict)
+    leg_length: float | None = None  # m, the subject's, when the file states it (normative speed class)
     emg: EmgChannels | None = None  # raw EMG channels (C3D analogs recognized as EMG)
-    meta: dict[str, Any] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)  # reader details (rates, labels, warnings, …)
 
     @property
     def rate(self) -> float:

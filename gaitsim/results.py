@@ -282,8 +282,8 @@ def results_trial(res: Results, path: str | Path) -> GaitTrial:
         excitations=tr.excitation,
         body_mass=res.body_mass or None,
         speed=_mean_speed(tr),
+        pelvis_x=tr.qpos[:, 0],
         meta={
-            "pelvis_x": tr.qpos[:, 0],  # m, forward: per-stride speed and stride length
             "target_speed": res.target_speed,
             "weakness": res.weakness,
             "fell": res.fell,

@@ -113,7 +113,7 @@ def test_marker_ankle_tracks_plug_in_gait_ankle():
 def test_file_without_model_outputs_gets_marker_angles_and_walks_toward_minus_x():
     trial = read_trial(C3D / "Gait.c3d")
     assert trial.meta["angle_source"].startswith("markers (Plug-in Gait")
-    assert trial.meta["pelvis_x"][np.isfinite(trial.meta["pelvis_x"])].size > 100
+    assert trial.pelvis_x[np.isfinite(trial.pelvis_x)].size > 100
     good = np.isfinite(trial.angles["knee_r"])
     assert 50 < np.max(trial.angles["knee_r"][good]) < 75  # swing-phase knee flexion
     assert -10 < np.min(trial.angles["knee_r"][good]) < 10  # near-extension in stance

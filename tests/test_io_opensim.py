@@ -36,7 +36,7 @@ def test_in_degrees_no_is_converted(tmp_path):
     write_storage(path, "Coordinates", ["time", "knee_angle_r", "pelvis_tx"], data, in_degrees=False)
     trial = read_trial(path)
     assert np.allclose(trial.angles["knee_r"], np.degrees([0.5, 0.6]))
-    assert trial.meta["pelvis_x"] == pytest.approx([0.2, 0.3])  # translations stay in metres
+    assert trial.pelvis_x == pytest.approx([0.2, 0.3])  # translations stay in metres
 
 
 def test_grf_file_gives_right_and_left_feet():

@@ -72,9 +72,8 @@ def _extrema(time: np.ndarray, signal: np.ndarray, *, maxima: bool) -> np.ndarra
 def kinematic_events(trial: GaitTrial, side: str) -> SideEvents | None:
     """Zeni 2008 events from marker positions, else the angle rule; None when neither is possible."""
     # heel/toe from markers, or from posing gaitsim's model with IK coordinates (gaitsim.io.foot_kinematics)
-    pelvis = trial.meta.get("foot_pelvis_x", trial.meta.get("pelvis_x"))
-    heel = (trial.meta.get("foot_x") or {}).get(side)
-    toe = (trial.meta.get("toe_x") or {}).get(side)
+    pelvis = trial.meta.get("foot_pelvis_x", trial.pelvis_x)
+    heel, toe = trial.heel_x.get(side), trial.toe_x.get(side)
     found = None
     lowest = (trial.meta.get("foot_lowest_y") or {}).get(side)
     if trial.meta.get("foot_source") == HEIGHT_SOURCE and lowest is not None:

@@ -74,7 +74,7 @@ def gait_cycles(
         "body_weight_n": body_weight,
         "body_mass_kg": trial.body_mass,
         "height_m": trial.height,
-        "leg_length_m": trial.meta.get("leg_length_m"),
+        "leg_length_m": trial.leg_length,
         "grf_threshold_n": grf_threshold,
         "notes": notes + list(trial.meta.get("warnings", [])),
         "warnings": plausibility_warnings(

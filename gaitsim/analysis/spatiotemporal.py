@@ -19,12 +19,12 @@ def spatiotemporal(trial: GaitTrial, pairs: np.ndarray, toe_off: np.ndarray, oth
 
     Units: speed m/s, cadence steps/min (two steps per stride), stride_length m, stride_time s,
     stance_pct and double_support_pct % of the gait cycle. NaN where the trial lacks what is needed
-    (stride length needs the pelvis' forward position, ``meta["pelvis_x"]`` in m, or a known speed).
+    (stride length needs the pelvis' forward position, ``trial.pelvis_x`` in m, or a known speed).
     """
     if not len(pairs):
         return {}
     durations = pairs[:, 1] - pairs[:, 0]
-    pelvis_x = trial.meta.get("pelvis_x")
+    pelvis_x = trial.pelvis_x
     if pelvis_x is not None and len(pelvis_x) == trial.time.size:
         lengths = np.abs(stride_lengths(pairs, trial.time, pelvis_x))
         if np.nanmax(np.append(lengths, 0.0)) < 0.05:  # pelvis does not travel: treadmill

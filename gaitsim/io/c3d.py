@@ -336,15 +336,13 @@ def read_c3d(path: str | Path) -> GaitTrial:
         "n_force_plates": len(c["data"].get("platform") or []),
         "warnings": warnings,
     }
-    speed = None
+    speed = pelvis_x = None
+    heel_x, toe_x = {}, {}
     if frame is not None:
-        pelvis = pelvis_centre(markers)
-        meta["pelvis_x"] = pelvis @ frame.forward
-        meta["foot_x"] = {s: _forward(foot_point(markers, s), frame) for s in ("r", "l")}
-        meta["toe_x"] = {s: _forward(foot_point(markers, s, "toe"), frame) for s in ("r", "l")}
-        speed = fitted_speed(time, meta["pelvis_x"], min_samples=10)
-    if subject.leg_length_m is not None:
-        meta["leg_length_m"] = subject.leg_length_m
+        pelvis_x = pelvis_centre(markers) @ frame.forward
+        heel_x = {s: _forward(foot_point(markers, s), frame) for s in ("r", "l")}
+        toe_x = {s: _forward(foot_point(markers, s, "toe"), frame) for s in ("r", "l")}
+        speed = fitted_speed(time, pelvis_x, min_samples=10)
     emg = _emg(c, params)
     if emg is not None:
         meta["emg_labels"] = list(emg.labels)
@@ -360,6 +358,10 @@ def read_c3d(path: str | Path) -> GaitTrial:
         body_mass=subject.mass_kg,
         height=subject.height_m,
         speed=speed,
+        pelvis_x=pelvis_x,
+        heel_x=heel_x,
+        toe_x=toe_x,
+        leg_length=subject.leg_length_m,
         meta=meta,
     )
 

@@ -42,6 +42,7 @@ from gaitsim.atomic import atomic_path
 from gaitsim.errors import InputFileError
 from gaitsim.gaitdata import GaitTrial
 from gaitsim.pelvis_frame import CLINICAL_TILT_OFFSET_DEG
+from gaitsim.walking import fitted_speed
 
 #: OpenSim coordinate -> (gaitsim angle key, sign to clinical in the gait2392 / gait9dof18musc family).
 COORDINATES: dict[str, tuple[str, float]] = {
@@ -327,10 +328,11 @@ def read_opensim(path: str | Path, *, model: str | Path | None = None) -> GaitTr
     meta["warnings"] = ([st.header["_warning"]] if "_warning" in st.header else []) + convention_warnings
     tx = st.column("pelvis_tx")
     speed = None
+    heel_x: dict[str, np.ndarray] = {}
+    toe_x: dict[str, np.ndarray] = {}
     if tx is not None:
-        meta["pelvis_x"] = tx
-        speed = float(abs(np.polyfit(time, tx, 1)[0]))
-        _add_foot_kinematics(meta, st, conventions, angles)
+        speed = fitted_speed(time, tx)
+        heel_x, toe_x = _foot_kinematics(meta, st, conventions, angles)
     if not angles and not grf and not muscles:
         meta["warnings"].append(
             "no recognized columns (sagittal coordinates, ground_force_v*, muscles): nothing to analyse"
@@ -345,16 +347,22 @@ def read_opensim(path: str | Path, *, model: str | Path | None = None) -> GaitTr
         excitation_names=tuple(f"{abbr}_{side}" for _, (abbr, side) in muscles),
         excitations=np.stack([st.column(label) for label, _ in muscles], axis=1) if muscles else None,
         speed=speed if speed and speed > 0.05 else None,
+        pelvis_x=tx,
+        heel_x=heel_x,
+        toe_x=toe_x,
         meta=meta,
     )
 
 
-def _add_foot_kinematics(meta: dict, st: Storage, conventions: list[Convention], angles: dict) -> None:
-    """Heel/toe forward positions by posing gaitsim's model (``meta["foot_x"]``, ``meta["toe_x"]``, m).
+def _foot_kinematics(
+    meta: dict, st: Storage, conventions: list[Convention], angles: dict
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Heel and toe forward positions (side -> (T,) m) by posing gaitsim's model; ``({}, {})`` if none.
 
     The file's coordinates are first brought to gait9dof18musc signs (rad): ``model = gait2392 sign x
     (clinical - offset)``, so a Rajagopal-family knee (flexion +) poses the model the right way round.
-    Only sides with hip, knee and ankle; the pelvis origin's x becomes the reference (``foot_pelvis_x``).
+    Only sides with hip, knee and ankle; the pelvis origin's x becomes the reference
+    (``meta["foot_pelvis_x"]``; also ``meta["foot_lowest_y"]`` and ``meta["foot_source"]``).
     """
     from gaitsim.io.foot_kinematics import HEIGHT_SOURCE, SOURCE, foot_positions
 
@@ -367,8 +375,7 @@ def _add_foot_kinematics(meta: dict, st: Storage, conventions: list[Convention],
             coords[name] = st.column(name)
     feet = foot_positions(coords)
     if not feet["heel"]:
-        return
-    meta["foot_x"], meta["toe_x"] = feet["heel"], feet["toe"]
+        return {}, {}
     meta["foot_pelvis_x"] = feet["pelvis"]["x"]
     meta["foot_lowest_y"] = feet["lowest"]
     meta["foot_source"] = SOURCE
@@ -376,6 +383,7 @@ def _add_foot_kinematics(meta: dict, st: Storage, conventions: list[Convention],
     # contact with the ground is seen directly (height rule); any other model (a scaled subject): Zeni
     if _named_model(st, Path("."))[1] == "gait9dof18musc":
         meta["foot_source"] = HEIGHT_SOURCE
+    return feet["heel"], feet["toe"]
 
 
 def write_storage(
