@@ -104,21 +104,35 @@ def test_html_is_self_contained(written):
     assert sum(u.startswith("data:image/gif;base64,") for u in parser.urls) == 1
 
 
-def test_chromium_shows_every_section(written, tmp_path):
-    html, _ = written
+def _rendered_dom(html, tmp_path) -> str:
+    """The DOM Chromium builds from the page (it must load without error)."""
     dom = _chromium(html, tmp_path, "--dump-dom")
     assert dom.returncode == 0, dom.stderr[-500:]
-    ids = re.findall(r'<section id="([a-z_]+)"', dom.stdout)
-    assert ids == list(SECTION_IDS)
-    assert "Research use only" in dom.stdout
+    return dom.stdout
+
+
+def _section_ids(dom: str) -> list[str]:
+    return re.findall(r'<section id="([a-z_]+)"', dom)
+
+
+def _screenshot(html, tmp_path) -> Image.Image:
+    """A 1200 x 3000 screenshot of the page by Chromium."""
+    shot = tmp_path / "shot.png"
+    done = _chromium(html, tmp_path, f"--screenshot={shot}", "--window-size=1200,3000")
+    assert done.returncode == 0 and shot.is_file(), done.stderr[-500:]
+    return Image.open(shot)
+
+
+def test_chromium_shows_every_section(written, tmp_path):
+    html, _ = written
+    dom = _rendered_dom(html, tmp_path)
+    assert _section_ids(dom) == list(SECTION_IDS)
+    assert "Research use only" in dom
 
 
 def test_chromium_screenshot_is_not_blank(written, tmp_path):
     html, _ = written
-    shot = tmp_path / "shot.png"
-    done = _chromium(html, tmp_path, f"--screenshot={shot}", "--window-size=1200,3000")
-    assert done.returncode == 0 and shot.is_file(), done.stderr[-500:]
-    image = Image.open(shot)
+    image = _screenshot(html, tmp_path)
     assert image.size == (1200, 3000)
     # Text, tables and the first figures: well above a blank page's 0 %, below a filled block.
     assert 0.03 < _ink(image) < 0.6
@@ -170,14 +184,8 @@ def subject_written(tmp_path_factory) -> tuple[Path, Path]:
 
 def test_subject_only_report_renders_in_chromium(subject_written, tmp_path):
     html, _ = subject_written
-    dom = _chromium(html, tmp_path, "--dump-dom")
-    assert dom.returncode == 0, dom.stderr[-500:]
-    ids = re.findall(r'<section id="([a-z_]+)"', dom.stdout)
-    assert ids == list(SUBJECT_SECTION_IDS)
-    shot = tmp_path / "shot.png"
-    done = _chromium(html, tmp_path, f"--screenshot={shot}", "--window-size=1200,3000")
-    assert done.returncode == 0 and shot.is_file(), done.stderr[-500:]
-    assert 0.03 < _ink(Image.open(shot)) < 0.6
+    assert _section_ids(_rendered_dom(html, tmp_path)) == list(SUBJECT_SECTION_IDS)
+    assert 0.03 < _ink(_screenshot(html, tmp_path)) < 0.6
 
 
 def test_subject_only_report_pdf_has_its_sections(subject_written):

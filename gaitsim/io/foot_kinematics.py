@@ -23,18 +23,10 @@ from functools import lru_cache
 
 import numpy as np
 
-#: The coordinates posed (gait9dof18musc names, OpenSim signs: m, rad).
-POSED = (
-    "pelvis_tx",
-    "pelvis_ty",
-    "pelvis_tilt",
-    "hip_flexion_r",
-    "knee_angle_r",
-    "ankle_angle_r",
-    "hip_flexion_l",
-    "knee_angle_l",
-    "ankle_angle_l",
-)
+from gaitsim.model.names import COORDINATES
+
+#: The coordinates posed (gait9dof18musc names, OpenSim signs: m, rad): all of the model's.
+POSED = COORDINATES
 SOURCE = "model foot kinematics (Zeni 2008)"
 #: For a file of gaitsim's own (unscaled) model: contact while the lowest heel/toe sphere point is below
 #: 5th percentile + HEIGHT_FRACTION x (95th - 5th percentile) of its height over the trial.
