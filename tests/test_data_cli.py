@@ -102,7 +102,7 @@ def test_sources_without_cycles_or_curves_are_clear_errors(tmp_path):
     # 1.2 s of IK: the right foot strikes once inside it (0.22 s on its clock; next at 1.45 s)
     _one_line_error(
         ["compare", str(DATA / "opensim" / "subject01_walk1_ik.mot"), "schwartz2008:Free"],
-        "no complete gait cycle (two strikes of one foot needed; R: 1 strike(s) from angles)",
+        "no complete gait cycle (two strikes of one foot needed; R: 1 strike(s) from model foot kinematics",
     )
     _one_line_error(
         ["compare", str(DATA / "opensim" / "subject01_walk_ID.sto"), "schwartz2008:Free"],

@@ -75,7 +75,7 @@ def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
     grf = float(np.sum(np.maximum(load[rows] - c.grf_limit, 0.0) ** 2) * dt)
     assert grf > 0  # the low grf_limit makes this term non-trivial
     assert out.terms["grf"] == pytest.approx(grf / HORIZON, rel=1e-9)
-    tilt = np.radians(angles["pelvis_tilt"][rows])
+    tilt = tr.qpos[rows, COORDINATES.index("pelvis_tilt")]  # model frame (rad), as the controller sees it
     assert out.terms["pelvis"] == pytest.approx(float(np.sum(tilt**2) * dt) / HORIZON, rel=1e-9)
     x = tr.qpos[:, COORDINATES.index("pelvis_tx")]
     strikes = sorted((k, s) for i, s in enumerate("rl") for k in _strikes(t, load[:, i]))

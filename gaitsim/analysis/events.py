@@ -23,6 +23,8 @@ from gaitsim.io.foot_kinematics import HEIGHT_FRACTION, HEIGHT_SOURCE
 
 #: Shortest plausible stride (s): peaks closer than ~this are one event.
 MIN_STRIDE_S = 0.6
+#: Shortest stance (s) the height rule accepts (a walking stance lasts 0.4 s or more).
+MIN_STANCE_HEIGHT_S = 0.2
 #: A plate contact and a kinematic event this close (s) are the same event.
 MATCH_S = 0.2
 KINEMATIC_SOURCES = (
@@ -79,8 +81,16 @@ def kinematic_events(trial: GaitTrial, side: str) -> SideEvents | None:
     if trial.meta.get("foot_source") == HEIGHT_SOURCE and lowest is not None:
         low, high = np.percentile(lowest, [5, 95])
         level = low + HEIGHT_FRACTION * (high - low)  # m
-        strikes, offs = contact_events(trial.time, -lowest, -level)
-        return SideEvents(strikes, offs, HEIGHT_SOURCE)
+        strikes, offs = contact_events(trial.time, -lowest, -level, min_stance=MIN_STANCE_HEIGHT_S)
+        # feet that never really meet a ground (e.g. synthetic kinematics) give mostly implausible
+        # strides: then Zeni's rule decides. Otherwise a scuff (a strike within MIN_STRIDE_S of the
+        # last one) is part of that contact.
+        if len(strikes) >= 2 and np.median(np.diff(strikes)) >= MIN_STRIDE_S:
+            kept = [strikes[0]]
+            for t in strikes[1:]:
+                if t - kept[-1] >= MIN_STRIDE_S:
+                    kept.append(t)
+            return SideEvents(np.array(kept), offs, HEIGHT_SOURCE)
     if pelvis is not None and heel is not None and toe is not None:
         strikes = _extrema(trial.time, heel - pelvis, maxima=True)
         offs = _extrema(trial.time, toe - pelvis, maxima=False)
