@@ -134,6 +134,9 @@ class OptimizerConfig:
     excitation_noise: float = 0.0
     #: N; each perturbed evaluation gets one pelvis push of this size (random sign and time); 0 = none
     push_force: float = 0.0
+    #: s; > 0 starts a horizon curriculum: evaluations walk this long at first, and the horizon doubles
+    #: (up to task.duration) each time a generation's best walks all of it; 0 = always task.duration
+    start_horizon: float = 0.0
     #: stop early after this many generations without a new best reward (0 = run all generations)
     patience: int = 0
 
@@ -226,6 +229,7 @@ def _validate(s: Scenario) -> None:
         (o.evaluations >= 1, "optimizer.evaluations must be >= 1"),
         (o.perturbation >= 0, "optimizer.perturbation must be >= 0"),
         (o.patience >= 0, "optimizer.patience must be >= 0"),
+        (o.start_horizon >= 0, "optimizer.start_horizon must be >= 0 s (0 = no curriculum)"),
         (r.min_step_length >= 0, "reward.min_step_length must be >= 0 m"),
         (r.max_step_time >= 0, "reward.max_step_time must be >= 0 s"),
         (s.objective.kind in OBJECTIVE_KINDS, f"objective.kind must be one of {', '.join(OBJECTIVE_KINDS)}"),

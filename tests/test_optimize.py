@@ -147,3 +147,19 @@ def test_numerical_blow_up_is_a_fall_with_a_reason(tmp_path, monkeypatch):
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()  # no log file dropped in the user's folder
     ep.reset(SearchSpace().init.nominal)  # and the episode can start over cleanly
     assert ep.step(np.full(18, 0.05)) is None
+
+
+def test_horizon_curriculum_doubles_when_the_best_walks_it_and_resumes_exactly(tmp_path):
+    # every candidate survives 0.05 s (nobody falls that fast): the horizon doubles each generation
+    sc = SMOKE.replace(task={"duration": 0.2}, optimizer={"start_horizon": 0.05, "generations": 4})
+    straight = _run(sc)
+    assert straight.history["horizon"] == [0.05, 0.1, 0.2, 0.2]
+    assert straight.history["best_duration"][:3] == pytest.approx([0.05, 0.1, 0.2])
+    # the best reported is one earned at the full horizon
+    assert straight.best_generation >= 3 and straight.best_evaluation.duration == pytest.approx(0.2)
+    ckpt = tmp_path / "run.ckpt"
+    optimize(Optimizer(sc.replace(optimizer={"generations": 2})), InlineExecutor(), checkpoint=ckpt)
+    resumed = optimize(Optimizer.resume(ckpt, sc), InlineExecutor(), checkpoint=ckpt)
+    for key in ("best", "mean", "horizon", "best_duration", "sigma"):  # wall times aside
+        assert resumed.history[key] == straight.history[key], key
+    assert np.array_equal(resumed.best_params, straight.best_params)

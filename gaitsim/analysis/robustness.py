@@ -26,6 +26,7 @@ from gaitsim.errors import ConfigError
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.perturbation import Perturbation, Push
 from gaitsim.simulation.rollout import model_for, run_episode
+from gaitsim.walking import stride_times
 
 
 @dataclass(frozen=True)
@@ -116,7 +117,7 @@ def _stride_window(scenario: Scenario, params, init, settings: RobustnessSetting
     later = strikes[strikes >= settings.settle]
     if len(later) < 2:
         raise ConfigError("the undisturbed walk has fewer than two right foot strikes after settling")
-    return float(later[0]), float(np.median(np.diff(later)))
+    return float(later[0]), float(np.median(stride_times(later)))
 
 
 def plan_trials(

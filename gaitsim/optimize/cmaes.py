@@ -51,6 +51,7 @@ class GenerationSummary:
     best_duration: float  #: s survived by this generation's best
     sigma: float
     seconds: float  #: wall time of this generation
+    horizon: float  #: s each candidate of this generation walked at most
 
 
 @dataclass
@@ -67,9 +68,11 @@ class OptimizationState:
     best_evaluation: Evaluation | None = None
     best_generation: int = 0
     wall_seconds: float = 0.0
+    #: s, the evaluation horizon now (the horizon curriculum); 0 = the scenario's task.duration
+    horizon: float = 0.0
 
 
-_HISTORY_KEYS = ("best", "mean", "best_ever", "best_speed", "best_duration", "sigma", "seconds")
+_HISTORY_KEYS = ("best", "mean", "best_ever", "best_speed", "best_duration", "sigma", "seconds", "horizon")
 
 
 def _scenario_key(toml_text: str) -> dict:
@@ -123,17 +126,34 @@ class Optimizer:
         self.state = OptimizationState(
             scenario_toml=scenario.to_toml(), history={k: [] for k in _HISTORY_KEYS}
         )
+        if o.start_horizon > 0:
+            self.state.horizon = min(o.start_horizon, scenario.task.duration)
+
+    # -- horizon curriculum -----------------------------------------------------------------------
+    @property
+    def horizon(self) -> float:
+        """s each candidate walks at most in the next generation."""
+        full = self.scenario.task.duration
+        h = getattr(self.state, "horizon", 0.0)  # checkpoints from before the curriculum lack it
+        return full if h <= 0 or h >= full else h
+
+    def _evaluated_scenario(self) -> Scenario:
+        h = self.horizon
+        if h == self.scenario.task.duration:
+            return self.scenario
+        return self.scenario.replace(task={"duration": h})
 
     # -- ask / tell -------------------------------------------------------------------------------
     def ask(self) -> tuple[list[np.ndarray], list[Candidate]]:
         """Sample one generation; returns the unit points and the candidates to evaluate."""
         zs = self.es.ask()
         span = self.space.init.upper - self.space.init.lower
-        trials = generation_trials(self.scenario, self.state.generation + 1, span)
+        scenario = self._evaluated_scenario()
+        trials = generation_trials(scenario, self.state.generation + 1, span)
         cands = []
         for z in zs:
             params, init = self.space.from_unit(z)
-            cands.append(Candidate(self.scenario, params, init, trials))
+            cands.append(Candidate(scenario, params, init, trials))
         return zs, cands
 
     def tell(
@@ -161,11 +181,24 @@ class Optimizer:
             best_duration=evals[i].duration,
             sigma=float(self.es.sigma),
             seconds=seconds,
+            horizon=self.horizon,
         )
         for k in _HISTORY_KEYS:
-            st.history[k].append(getattr(summary, k))
+            st.history.setdefault(k, []).append(getattr(summary, k))
+        self._advance_horizon(evals[i])
         st.es_pickle = self.es.pickle_dumps()
         return summary
+
+    def _advance_horizon(self, best: Evaluation) -> None:
+        """Double the horizon once a generation's best walked all of it without a fall (multi-fidelity:
+        short, cheap walks rank the population until it can walk; the best so far is then re-earned at
+        the longer horizon, so the best reward is reset)."""
+        h, full = self.horizon, self.scenario.task.duration
+        if h < full and best.falls == 0 and best.duration >= h - 1e-9:
+            st = self.state
+            st.horizon = min(2.0 * h, full)
+            st.best_reward = -math.inf
+            st.best_generation = st.generation  # patience counts from the switch
 
     @property
     def done(self) -> bool:
