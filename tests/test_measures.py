@@ -142,3 +142,19 @@ def test_energetics_by_hand_for_one_muscle_state():
     # soleus: 20 % fast twitch -> h_AM = (128*0.2 + 25) * 1.5 W/kg; the other 17 muscles: 1 W/kg floor
     expected = mass_sol * (128 * 0.2 + 25) * 1.5 + float(np.sum(en.mass)) - mass_sol
     assert p == pytest.approx(expected, rel=1e-12)
+
+
+def test_results_file_says_which_objective_made_it_and_logs_its_terms(walk, tmp_path):
+    from gaitsim.results import write_results
+    from gaitsim.simulation.replay import outcome_to_results
+
+    scenario, out = walk
+    src = read_results(reference_file("solutions", "free_speed.h5"))
+    path = write_results(tmp_path / "m.h5", outcome_to_results(scenario, src.params, src.init_state, out))
+    back = read_results(path)
+    assert back.provenance["objective"] == "measures"
+    assert scenario_from_toml(back.scenario_toml).objective.kind == "measures"
+    for term, value in out.terms.items():
+        assert back.reward[f"raw_{term}"] == value  # every measure stored, unweighted and weighted
+        assert back.reward[term] == out.weighted[term]
+    assert back.reward["total"] == out.reward

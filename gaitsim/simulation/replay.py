@@ -39,7 +39,12 @@ def outcome_to_results(
             strikes, offs = contact_events(tr.time, tr.grf[:, s, 1], thr)
             events[f"foot_strike_{side}"] = strikes
             events[f"foot_off_{side}"] = offs
-    provenance = {**(provenance or {}), "model_sha256": model_fingerprint(scenario)}
+    provenance = {
+        **(provenance or {}),
+        "model_sha256": model_fingerprint(scenario),
+        "objective": scenario.objective.kind,  # also in the stored scenario; said here for readers
+        "muscle_model": scenario.model.muscle,
+    }
     reward = dict(outcome.weighted)
     reward.update({f"raw_{k}": v for k, v in outcome.terms.items()})
     reward["total"] = outcome.reward
