@@ -82,7 +82,9 @@ def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
     heel = [max(c.heel_limit - angles[f"ankle_{s}"][k], 0.0) ** 2 for k, s in strikes]
     assert out.terms["heel"] == pytest.approx(float(np.mean(heel)), rel=1e-9)
     speed = 0.0
-    for (k0, _), (k1, _) in zip(strikes[:-1], strikes[1:], strict=True):
+    # the start and the end of the walk close the first and the last footstep
+    bounds = [(0, "start")] + strikes + [(len(t) - 1, "end")]
+    for (k0, _), (k1, _) in zip(bounds[:-1], bounds[1:], strict=True):
         if k1 == k0:  # both feet in one control step: one strike for the speed measure
             continue
         v = (x[k1] - x[k0]) / (t[k1] - t[k0])
@@ -158,3 +160,23 @@ def test_results_file_says_which_objective_made_it_and_logs_its_terms(walk, tmp_
         assert back.reward[f"raw_{term}"] == value  # every measure stored, unweighted and weighted
         assert back.reward[term] == out.weighted[term]
     assert back.reward["total"] == out.reward
+
+
+def test_standing_still_pays_the_whole_speed_measure():
+    """No foot strike at all: the open footstep from start to end is charged (bounded at 1 per s)."""
+    from gaitsim.control.observation import Observation
+    from gaitsim.scenario import ObjectiveConfig
+    from gaitsim.simulation.measures import GaitMeasures
+
+    gm = model_for(scenario_from_toml(""))
+    m = GaitMeasures(ObjectiveConfig(kind="measures"), target_speed=0.0, dt=0.01, horizon=2.0, gait_model=gm)
+    obs = Observation(load=[0.5, 0.5])
+    m.reset(obs, forward_position=0.3)
+    n = gm.model.nu
+    for _ in range(200):
+        m.update(obs, np.full(n, 0.01), np.full(n, 0.01), 0.3)
+    m.finish(2.0)
+    raw = m.raw()
+    assert m.n_steps == 0
+    assert raw["speed"] == pytest.approx(1.0)  # 0 m/s is 1.2 m/s below min_speed: saturated, 2 s of 2 s
+    assert raw["fall"] == 0.0

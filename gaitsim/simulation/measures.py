@@ -7,8 +7,9 @@
 * ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / SPEED_SCALE)²)``, ``e`` the
   footstep's speed outside the window (m/s); the window is ``target ± speed_tolerance``, or
   ``[min_speed, ∞)`` at free speed; a footstep's speed is the pelvis displacement between two foot strikes
-  over their interval. Bounded at 1 per second so that stumbling on is never charged more than falling
-  (with ``w_speed <= w_fall``);
+  over their interval, and the start and the end of the walk close the first and the last footstep (so a
+  model that stands still pays for its whole stand). Bounded at 1 per second so that stumbling on is never
+  charged more than falling (with ``w_speed <= w_fall``);
 * ``effort``: muscle metabolic energy per kg body mass per metre walked, J/(kg·m) (:mod:`energetics`); the
   distance is floored at 1 m so a fall on the spot does not look cheap per metre;
 * ``knee``: time mean over both knees of the squared hyperextension beyond ``knee_limit`` (deg²);
@@ -55,7 +56,7 @@ class GaitMeasures:
     def reset(self, obs: Observation, *, forward_position: float) -> None:
         self._contact = [obs.load[0] > CONTACT_LOAD, obs.load[1] > CONTACT_LOAD]
         self._unloaded_since = [-math.inf, -math.inf]
-        self._last_strike: tuple[float, float] | None = None  # (time, pelvis x)
+        self._last_strike = (0.0, forward_position)  # (time, pelvis x); the start opens the first footstep
         self._x0 = forward_position
         self._x = forward_position
         self._time = 0.0
@@ -99,20 +100,26 @@ class GaitMeasures:
         plantar = cfg.heel_limit - (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG
         self._heel_sum += plantar * plantar if plantar > 0.0 else 0.0
         self._strikes += 1
-        if self._last_strike is not None and t > self._last_strike[0]:  # both feet in one step: one strike
-            t0, x0 = self._last_strike
-            step_time = t - t0
-            v = (x - x0) / step_time
-            if self.target_speed > 0.0:
-                excess = max(abs(v - self.target_speed) - cfg.speed_tolerance, 0.0)
-            else:
-                excess = max(cfg.min_speed - v, 0.0)
-            self._speed_sum += min(1.0, (excess / SPEED_SCALE) ** 2) * step_time
+        self._charge_speed(t, x)
         self._last_strike = (t, x)
         self.step_times.append(t)
 
+    def _charge_speed(self, t: float, x: float) -> None:
+        """Speed measure of the footstep from the last strike (or the start) to time ``t`` at ``x``."""
+        t0, x0 = self._last_strike
+        if t <= t0:  # both feet in one control step: one strike
+            return
+        step_time = t - t0
+        v = (x - x0) / step_time
+        if self.target_speed > 0.0:
+            excess = max(abs(v - self.target_speed) - self.cfg.speed_tolerance, 0.0)
+        else:
+            excess = max(self.cfg.min_speed - v, 0.0)
+        self._speed_sum += min(1.0, (excess / SPEED_SCALE) ** 2) * step_time
+
     def finish(self, survived: float) -> None:
         self._survived = float(survived)
+        self._charge_speed(self._time, self._x)  # the open footstep: standing still is charged too
 
     # -- results ----------------------------------------------------------------------------------
     @property
