@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from typer.testing import CliRunner
@@ -49,18 +48,16 @@ def test_demo_without_a_shipped_solution_is_a_one_line_error(tmp_path, monkeypat
     )
 
 
-def test_demo_from_the_shipped_solution_under_a_minute(tmp_path):
+def test_demo_from_the_shipped_solution(tmp_path):
+    """The first-screen demo works on shipped defaults (its time is a benchmark: benchmarks/bench_demo.py)."""
     demo.free_speed_solution()  # shipped in reference_data/solutions/: its absence is a failure
-    start = time.perf_counter()
     result = runner.invoke(app, ["demo", "-o", str(tmp_path / "demo")])
-    elapsed = time.perf_counter() - start
     assert result.exit_code == 0, result.output
     for name in ("free_speed.h5", "report.html", "report.pdf"):
         assert (tmp_path / "demo" / name).stat().st_size > 10_000
     html = (tmp_path / "demo" / "report.html").read_text(encoding="utf-8")
     assert "gaitsim demo: free-speed walking against normative data" in html
     assert (tmp_path / "demo" / "report.pdf").read_bytes().startswith(b"%PDF")
-    assert elapsed < 60
 
 
 def test_showcase_command_writes_the_committed_set(tmp_path):
