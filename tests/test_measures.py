@@ -180,3 +180,21 @@ def test_standing_still_pays_the_whole_speed_measure():
     assert m.n_steps == 0
     assert raw["speed"] == pytest.approx(1.0)  # 0 m/s is 1.2 m/s below min_speed: saturated, 2 s of 2 s
     assert raw["fall"] == 0.0
+
+
+def test_the_shipped_walk_search_scenario_runs_a_smoke_optimization(tmp_path):
+    """reference_data/scenarios/walk_search.toml loads and optimizes (2 generations of 4, 1 s horizon)."""
+    from typer.testing import CliRunner
+
+    from gaitsim.scenario import load_scenario
+    from gaitsim_cli.app import app
+
+    path = reference_file("scenarios", "walk_search.toml")
+    sc = load_scenario(path)
+    assert (sc.model.muscle, sc.objective.kind, sc.optimizer.start) == ("compliant", "measures", "nominal")
+    args = ["simulate", str(path), "--generations", "2", "--popsize", "4", "--duration", "1.0"]
+    res = CliRunner().invoke(app, [*args, "--workers", "1", "--quiet", "-o", str(tmp_path / "w.h5")])
+    assert res.exit_code == 0, res.output
+    out = read_results(tmp_path / "w.h5")
+    assert out.provenance["objective"] == "measures" and out.provenance["muscle_model"] == "compliant"
+    assert set(out.optimization["horizon"]) == {1.0}  # start_horizon 5 s is capped at the 1 s horizon
