@@ -28,7 +28,7 @@ HORIZON = 4.0
 
 @pytest.fixture(scope="module")
 def walk():
-    src = read_results(reference_file("solutions", "free_speed.h5"))
+    src = read_results(reference_file("solutions", "free_speed_paper.h5"))
     scenario = scenario_from_toml(src.scenario_toml).replace(
         task={"duration": HORIZON},
         objective={"kind": "measures", "w_heel": 0.3, "w_pelvis": 2.0, "min_speed": 1.2, "grf_limit": 1.0},
@@ -151,7 +151,7 @@ def test_results_file_says_which_objective_made_it_and_logs_its_terms(walk, tmp_
     from gaitsim.simulation.replay import outcome_to_results
 
     scenario, out = walk
-    src = read_results(reference_file("solutions", "free_speed.h5"))
+    src = read_results(reference_file("solutions", "free_speed_paper.h5"))
     path = write_results(tmp_path / "m.h5", outcome_to_results(scenario, src.params, src.init_state, out))
     back = read_results(path)
     assert back.provenance["objective"] == "measures"

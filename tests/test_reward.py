@@ -100,7 +100,7 @@ def test_reward_terms_recomputed_from_the_recorded_walk():
     from gaitsim.scenario import scenario_from_toml
     from gaitsim.simulation.rollout import model_for, run_episode
 
-    sol = read_results(reference_file("solutions") / "free_speed.h5")
+    sol = read_results(reference_file("solutions") / "free_speed_paper.h5")
     # a target speed (the walk is the same, J_vel now counts) and the shipped footstep rules
     sc = scenario_from_toml(sol.scenario_toml).replace(task={"duration": 4.0, "target_speed": 1.2})
     out = run_episode(sc, sol.params, sol.init_state, record=True)

@@ -16,7 +16,7 @@ from gaitsim.simulation.perturbation import Perturbation, Push
 from gaitsim.simulation.rollout import run_episode
 from gaitsim_cli.app import app
 
-SOLUTION = reference_file("solutions", "free_speed.h5")
+SOLUTION = reference_file("solutions", "free_speed_paper.h5")
 
 
 @pytest.fixture(scope="module")

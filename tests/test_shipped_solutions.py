@@ -51,7 +51,9 @@ def test_every_shipped_solution_replays_its_stored_reward(path):
 
 
 #: SHA-256 of each shipped solution's replay (time series, events, reward terms), recorded with the code
-#: before the issue-9 restructure (commit 14d2c49): moving code must not change a single bit of a walk.
+#: before the issue-9 restructure (commit 14d2c49) — moving code must not change a single bit of a walk —
+#: or, for a solution shipped later (free_speed.h5 of issue 10; the earlier one is free_speed_paper.h5),
+#: when it was shipped.
 BEFORE_RESTRUCTURE = json.loads((Path(__file__).parent / "data" / "shipped_replays_sha256.json").read_text())
 
 
