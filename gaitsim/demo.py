@@ -16,7 +16,7 @@ from pathlib import Path
 from gaitsim.errors import GaitsimError, InputFileError
 from gaitsim.paths import reference_file
 from gaitsim.report.inputs import paper_weakness
-from gaitsim.scenario import is_free_speed
+from gaitsim.scenario import is_free_speed, scenario_from_toml
 
 SOLUTIONS_DIR = ("solutions",)
 FREE_SPEED_GLOB = "free_speed*.h5"
@@ -68,6 +68,7 @@ class Replayed:
     results: Path
     target_speed: float  #: m/s; 0 = free speed
     weakness: dict[str, float]
+    muscle: str = "rigid"  #: the model's muscle model ("rigid" | "compliant")
 
     @property
     def free_speed(self) -> bool:
@@ -93,7 +94,8 @@ def run_showcase(
             echo(f"replaying {solution.name} ...")
             results = replay_file(solution, Path(tmp) / solution.name)
             res = read_results(results)
-            replayed.append(Replayed(solution, results, res.target_speed, res.weakness))
+            muscle = scenario_from_toml(res.scenario_toml).model.muscle
+            replayed.append(Replayed(solution, results, res.target_speed, res.weakness, muscle))
         for name, title, group in showcase_groups(replayed):
             echo(f"writing {name} ({len(group)} inputs) ...")
             written += _write_pair(out_dir, name, title, [r.results for r in group], echo)
@@ -111,9 +113,11 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
     """The figure groups (file stem, title, inputs), each only when its solutions are shipped.
 
     Free speed vs normative (paper Fig 3); the speed sweep, free speed included (Figs 4–6); one group
-    per set of weakened muscles beside the full-strength free-speed walk (GAS: Figs 7–8, SOL: Figs 9–10).
+    per set of weakened muscles beside the full-strength free-speed walk of the same muscle model (GAS:
+    Figs 7–8, SOL: Figs 9–10) — a weakness is compared with the walk of the model it weakened.
     """
-    free = [r for r in replayed if r.free_speed and not r.weakness][:1]
+    full_strength = [r for r in replayed if r.free_speed and not r.weakness]
+    free = full_strength[:1]
     groups = []
     if free:
         groups.append(("free_speed", "Free-speed walking against normative data (paper Fig 3)", free))
@@ -136,7 +140,8 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
             (f"{muscles.lower().replace('+', '_')}_weakness", f"{muscles} weakness against full strength"),
         )
         weak = sorted(weak, key=lambda r: sorted(r.weakness.values()), reverse=True)
-        groups.append((stem, title, free + weak))
+        same_model = [r for r in full_strength if r.muscle == weak[0].muscle][:1]
+        groups.append((stem, title, same_model + weak))
     return groups
 
 

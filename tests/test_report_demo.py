@@ -76,3 +76,12 @@ def test_weakness_stored_per_leg_groups_with_the_papers_figures():
         "free_speed",
         "sol_weakness",
     ]
+
+
+def test_a_weakness_is_shown_beside_the_full_strength_walk_of_its_own_muscle_model():
+    compliant = Replayed(Path("free_speed.h5"), Path("/tmp/a.h5"), 0.0, {}, "compliant")
+    rigid = Replayed(Path("free_speed_paper.h5"), Path("/tmp/b.h5"), 0.0, {}, "rigid")
+    weak = Replayed(Path("weak_SOL0.6.h5"), Path("/tmp/c.h5"), 0.0, {"SOL": 0.6}, "rigid")
+    groups = {stem: [r.solution.name for r in g] for stem, _, g in showcase_groups([compliant, rigid, weak])}
+    assert groups["free_speed"] == ["free_speed.h5"]
+    assert groups["sol_weakness"] == ["free_speed_paper.h5", "weak_SOL0.6.h5"]
