@@ -41,9 +41,8 @@ def test_figures_of_the_analytic_walk(synthetic):
 
 def test_the_shipped_walk_is_not_human_like_for_the_reasons_measured():
     """The issue's measurements of the paper-recipe walk (free_speed_paper.h5; 0.77 m/s, knee -20 deg...)."""
-    res = CliRunner().invoke(
-        app, ["quality", str(reference_file("solutions", "free_speed_paper.h5")), "--duration", "12", "--json"]
-    )
+    paper_walk = reference_file("solutions", "free_speed_paper.h5")
+    res = CliRunner().invoke(app, ["quality", str(paper_walk), "--duration", "12", "--json"])
     assert res.exit_code == 1  # not human-like
     h = json.loads(res.output)
     for q in h["sides"].values():
