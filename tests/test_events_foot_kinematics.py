@@ -22,10 +22,10 @@ IK, GRF = OPENSIM / "subject01_walk_IK.mot", OPENSIM / "subject01_walk_grf.mot"
 
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
-    """The shipped free-speed walk (10 s) as its results file and as its own .mot export."""
+    """The paper-recipe walk (10 s; the walk these figures were measured on) and its own .mot export."""
     folder = tmp_path_factory.mktemp("walk")
     sim = write_results(
-        folder / "walk.h5", replay(reference_file("solutions") / "free_speed.h5", duration=10.0)
+        folder / "walk.h5", replay(reference_file("solutions") / "free_speed_paper.h5", duration=10.0)
     )
     return sim, export_results(sim, "mot", folder / "walk.mot")
 
