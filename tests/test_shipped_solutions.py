@@ -78,3 +78,20 @@ def test_every_shipped_solution_is_recorded_before_the_restructure():
 @pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
 def test_replay_is_bit_identical_to_before_the_restructure(path):
     assert _replay_sha256(replay(path)) == BEFORE_RESTRUCTURE[path.name]
+
+
+def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path):
+    """Issue 10's figures of the shipped walk: 1.2-1.5 m/s, stance knee within 5 deg of straight, 60 s."""
+    from gaitsim.analysis import load_cycles
+    from gaitsim.analysis.human_likeness import assess_human_likeness
+    from gaitsim.results import write_results
+
+    path = reference_file("solutions", "free_speed.h5")
+    h = assess_human_likeness(load_cycles(write_results(tmp_path / "w.h5", replay(path))))
+    assert 1.2 <= h.speed <= 1.5
+    for q in h.sides.values():
+        assert q.stance_knee_min >= -5.0  # deg, knee flexion +: no hyperextension beyond 5 deg
+        assert q.heel_first_pct >= 80.0
+        assert 100 <= q.cadence <= 125
+    long = replay(path, duration=60.0)
+    assert not long.fell and long.duration == pytest.approx(60.0)
