@@ -52,3 +52,15 @@ def test_the_shipped_walk_is_not_human_like_for_the_reasons_measured():
         assert q["hip_range"] > 65  # 72 deg
         assert q["solgas_late_pct"] == 0  # no push-off
     assert 0.7 < h["speed"] < 0.85
+
+
+def test_stepping_in_place_is_not_walking(tmp_path):
+    """A walk-like gait at no speed (the analytic walk with its pelvis held still) is flagged."""
+    from gaitsim.model import COORDINATES
+    from gaitsim.results import write_results
+
+    res = sw.results()
+    res.trajectory.qpos[:, COORDINATES.index("pelvis_tx")] = 0.0
+    h = assess_human_likeness(load_cycles(write_results(tmp_path / "in_place.h5", res)))
+    assert h.speed == pytest.approx(0.0, abs=1e-9)
+    assert any("not walking" in m for m in h.misses)

@@ -6,7 +6,8 @@ results file), compared with Schwartz et al. 2008 at the walk's own speed class:
 * hip/knee/ankle sagittal angles: Pearson R and RMSE (deg) of the mean cycle against the normative mean;
 * stance knee: the least knee flexion from 10 % of the cycle to toe off (deg, + flexion; < 0 hyperextended);
 * foot strike: heel-first when the ankle at 0 % is at least ``heel_first_ankle`` deg (dorsiflexion +);
-* cadence (steps/min) and hip range of motion (deg, mean over cycles);
+* speed (m/s; below 0.5 m/s it is standing or stepping in place), cadence (steps/min) and hip range of motion
+  (deg, mean over cycles);
 * mean vertical GRF over stance (BW): first peak (first half of stance), mid-stance dip, second peak;
 * push-off timing: SOL and GAS excitation higher in the second half of stance than in the first.
 
@@ -21,13 +22,14 @@ import numpy as np
 
 from gaitsim.analysis.compare import compare_cycles
 from gaitsim.analysis.cycles import GaitCycles
-from gaitsim.analysis.normative import normative_cycles, speed_class
+from gaitsim.analysis.normative import CLASS_NAMES, normative_cycles, speed_class
 
 
 @dataclass(frozen=True)
 class HumanLikeCriteria:
     """Acceptance thresholds (the human-like-walk issue's, for normal adults at 1.3-1.45 m/s)."""
 
+    min_speed: float = 0.5  #: m/s; slower is standing or stepping in place, not walking
     min_r: tuple[tuple[str, float], ...] = (("hip", 0.95), ("knee", 0.92), ("ankle", 0.75))
     max_rmse: float = 8.0  #: deg, each joint
     max_hyperextension: float = 5.0  #: deg of stance knee hyperextension allowed
@@ -132,13 +134,18 @@ def assess_human_likeness(cycles: GaitCycles, criteria: HumanLikeCriteria | None
     c = criteria or HumanLikeCriteria()
     speed = float(cycles.speed) if cycles.speed is not None else float("nan")
     leg = cycles.meta.get("leg_length_m")
-    cls = speed_class(speed, leg)
+    # a walk that does not move is compared with the slowest class (and flagged below)
+    cls = speed_class(speed, leg) if speed > 0.0 else CLASS_NAMES[0]
     norm = normative_cycles(cls, leg)
     comparison = compare_cycles(cycles, norm, side="both")
     sides = {s: _side_quality(cycles, s, comparison.sides.get(s, {})) for s in ("r", "l")}
     misses: list[str] = []
     if cycles.meta.get("fell"):
         misses.append("the walk falls")
+    if not speed >= c.min_speed:
+        misses.append(
+            f"speed {speed:.2f} m/s < {c.min_speed} m/s: not walking (standing or stepping in place)"
+        )
     for s, q in sides.items():
         if q.cycles < 3:
             misses.append(f"{s}: {q.cycles} cycles (< 3)")
