@@ -64,3 +64,13 @@ def test_stepping_in_place_is_not_walking(tmp_path):
     h = assess_human_likeness(load_cycles(write_results(tmp_path / "in_place.h5", res)))
     assert h.speed == pytest.approx(0.0, abs=1e-9)
     assert any("not walking" in m for m in h.misses)
+
+
+def test_the_heel_first_rule_follows_the_criteria_given(synthetic):
+    """The analytic walk lands at +2 deg: heel-first under the default -5 deg rule, not under a +5 deg one."""
+    from gaitsim.analysis.human_likeness import HumanLikeCriteria
+
+    path, _ = synthetic
+    strict = assess_human_likeness(load_cycles(path), HumanLikeCriteria(heel_first_ankle=5.0))
+    assert all(q.heel_first_pct == 0.0 for q in strict.sides.values())
+    assert any("heel-first" in m for m in strict.misses)

@@ -84,7 +84,9 @@ class HumanLikeness:
         }
 
 
-def _side_quality(cycles: GaitCycles, side: str, comparison_side: dict) -> SideQuality:
+def _side_quality(
+    cycles: GaitCycles, side: str, comparison_side: dict, criteria: HumanLikeCriteria
+) -> SideQuality:
     s = cycles.side(side)
     q = SideQuality(cycles=s.n_cycles)
     if s.n_cycles == 0:
@@ -102,7 +104,7 @@ def _side_quality(cycles: GaitCycles, side: str, comparison_side: dict) -> SideQ
     ]
     q.stance_knee_min = min(stance_min) if stance_min else float("nan")
     q.ankle_at_contact = float(np.nanmean(ankle[:, 0]))
-    q.heel_first_pct = 100.0 * float(np.mean(ankle[:, 0] >= HumanLikeCriteria.heel_first_ankle))
+    q.heel_first_pct = 100.0 * float(np.mean(ankle[:, 0] >= criteria.heel_first_ankle))
     q.hip_range = float(np.nanmean(np.ptp(hip, axis=1)))
     if s.has("grf", "vertical"):
         v, _, _ = s.curve("grf", "vertical")  # over stance, BW
@@ -138,7 +140,7 @@ def assess_human_likeness(cycles: GaitCycles, criteria: HumanLikeCriteria | None
     cls = speed_class(speed, leg) if speed > 0.0 else CLASS_NAMES[0]
     norm = normative_cycles(cls, leg)
     comparison = compare_cycles(cycles, norm, side="both")
-    sides = {s: _side_quality(cycles, s, comparison.sides.get(s, {})) for s in ("r", "l")}
+    sides = {s: _side_quality(cycles, s, comparison.sides.get(s, {}), c) for s in ("r", "l")}
     misses: list[str] = []
     if cycles.meta.get("fell"):
         misses.append("the walk falls")
