@@ -21,8 +21,11 @@ Uchida 2016 and Falisse 2019). No basal rate: the measure compares gaits, not wh
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
+from gaitsim.model.gaitmodel import MuscleSpec
 from gaitsim.model.names import LEG_MUSCLES
 
 SPECIFIC_TENSION = 0.25e6  #: Pa
@@ -46,7 +49,7 @@ FAST_TWITCH: dict[str, float] = {
 class MuscleEnergetics:
     """Metabolic power (W) of all muscles from one instant's muscle state; vectorized, for the 100 Hz loop."""
 
-    def __init__(self, muscles) -> None:
+    def __init__(self, muscles: Sequence[MuscleSpec]) -> None:
         """``muscles``: the model's :class:`gaitsim.model.MuscleSpec` tuple, in actuator order."""
         groups = [m.name.rsplit("_", 1)[0] for m in muscles]
         unknown = sorted(set(groups) - {name for name, _ in LEG_MUSCLES})

@@ -31,6 +31,7 @@ import numpy as np
 
 from gaitsim.contact import CONTACT_LOAD, MIN_SWING_S
 from gaitsim.control.observation import Observation
+from gaitsim.model import GaitModel
 from gaitsim.scenario import ObjectiveConfig
 from gaitsim.simulation.energetics import MuscleEnergetics
 
@@ -43,7 +44,7 @@ class GaitMeasures:
     """Accumulates the measures one control step at a time; :meth:`weighted` sums to :meth:`total`."""
 
     def __init__(
-        self, cfg: ObjectiveConfig, *, target_speed: float, dt: float, horizon: float, gait_model
+        self, cfg: ObjectiveConfig, *, target_speed: float, dt: float, horizon: float, gait_model: GaitModel
     ) -> None:
         self.cfg = cfg
         self.target_speed = float(target_speed)

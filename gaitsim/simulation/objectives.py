@@ -11,6 +11,7 @@ from typing import Protocol
 import numpy as np
 
 from gaitsim.control.observation import Observation
+from gaitsim.model import GaitModel
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.episode import Episode
 from gaitsim.simulation.measures import GaitMeasures
@@ -75,7 +76,7 @@ class PaperObjective:
 class MeasuresObjective:
     """:class:`GaitMeasures` behind the :class:`Objective` interface (fitness = -cost)."""
 
-    def __init__(self, scenario: Scenario, *, dt: float, horizon: float, gait_model) -> None:
+    def __init__(self, scenario: Scenario, *, dt: float, horizon: float, gait_model: GaitModel) -> None:
         self.measures = GaitMeasures(
             scenario.objective,
             target_speed=scenario.task.target_speed,
@@ -111,7 +112,7 @@ class MeasuresObjective:
         return self.measures.total()
 
 
-def make_objective(scenario: Scenario, *, dt: float, horizon: float, gait_model) -> Objective:
+def make_objective(scenario: Scenario, *, dt: float, horizon: float, gait_model: GaitModel) -> Objective:
     """The objective ``scenario.objective.kind`` names."""
     if scenario.objective.kind == "measures":
         return MeasuresObjective(scenario, dt=dt, horizon=horizon, gait_model=gait_model)
