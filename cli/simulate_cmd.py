@@ -22,6 +22,7 @@ from rich.progress import (
 from gaitsim.errors import ConfigError
 from gaitsim.model import parse_weakness
 from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
+from gaitsim.optimize.defaults import condition_name, default_scenario
 from gaitsim.optimize.executors import make_executor
 from gaitsim.optimize.job import optimize_to_results
 from gaitsim.results import write_results
@@ -37,6 +38,9 @@ from gaitsim_cli.options import (
     WeakOption,
     WorkersOption,
 )
+
+#: exit status of an optimization whose best candidate still falls (the file is written, flagged)
+EXIT_NO_WALK = 4
 
 
 def _parse_speed(text: str) -> float:
@@ -75,11 +79,17 @@ def _check_output(out: Path) -> None:
 
 
 def build_scenario(scenario_file: Path | None, **overrides) -> Scenario:
-    """The scenario file (or defaults) with command-line overrides applied (see :func:`with_overrides`)."""
-    scenario = with_overrides(load_scenario(scenario_file) if scenario_file else Scenario(), **overrides)
-    if scenario_file is None:
-        scenario = scenario.replace(name=default_name(scenario))
-    return scenario
+    """The scenario file, or the default for the condition asked for (:mod:`gaitsim.optimize.defaults`),
+    with command-line overrides applied (see :func:`with_overrides`)."""
+    if scenario_file:
+        return with_overrides(load_scenario(scenario_file), **overrides)
+    speed, weak = overrides.get("speed"), overrides.get("weak")
+    base = default_scenario(
+        target_speed=_parse_speed(speed) if speed is not None else None,
+        weakness=parse_weakness(weak) if weak else None,
+    )
+    scenario = with_overrides(base, **overrides)
+    return scenario.replace(name=condition_name(scenario))
 
 
 def with_overrides(
@@ -111,14 +121,6 @@ def with_overrides(
             raise ConfigError("--init solution file not found", init)
         opt["start"] = str(init)
     return scenario.replace(**{k: v for k, v in over.items() if v})
-
-
-def default_name(s: Scenario) -> str:
-    """A name that says the condition, e.g. ``speed_1.45_SOL0.6`` or ``free_speed``."""
-    name = "free_speed" if s.task.free_speed else f"speed_{s.task.target_speed:.2f}"
-    for muscle, factor in sorted(s.model.weakness.items()):
-        name += f"_{muscle}{factor:g}"
-    return name
 
 
 class _ProgressDisplay:
@@ -161,7 +163,12 @@ class _ProgressDisplay:
 
 def simulate(
     scenario_file: Annotated[
-        Path | None, typer.Argument(help="Scenario TOML file (defaults: free speed, paper settings).")
+        Path | None,
+        typer.Argument(
+            help="Scenario TOML file. Default: the walk search at free speed; with --speed or --weak, a "
+            "continuation from the nearest shipped walk; the paper's literal recipe is "
+            "reference_data/scenarios/paper.toml."
+        ),
     ] = None,
     output: OutOption = Path("sim.h5"),
     speed: SpeedOption = None,
@@ -227,6 +234,22 @@ def simulate(
         typer.echo(json.dumps(summary, indent=2))
     elif not quiet:
         _print_outcome(console, res, output)
+    if res.fell:  # not a solution: say so, keep the file for inspection, fail the command
+        typer.echo(f"gaitsim: no walk found: {no_walk_statement(scenario, res)} ({output})", err=True)
+        raise typer.Exit(EXIT_NO_WALK)
+
+
+def no_walk_statement(scenario: Scenario, res) -> str:
+    """What was tried and how far the best candidate got, in one line."""
+    o = scenario.optimizer
+    start = o.start if o.start in ("random", "nominal") else f"seeded from {o.start}"
+    gens = res.provenance.get("generations", o.generations)
+    return (
+        f"the best candidate of {scenario.name} fell after {res.duration:.2f} s of "
+        f"{scenario.task.duration:g} s "
+        f"({res.fall_reason or 'fall'}); tried {gens} generations x {o.popsize} candidates, {start}, "
+        f"sigma0 {o.sigma0:g}"
+    )
 
 
 def _print_outcome(console: Console, res, output: Path) -> None:
@@ -267,8 +290,9 @@ def replay_cmd(
 
 def sweep_cmd(
     solution: Annotated[
-        Path, typer.Argument(help="Solution to seed the sweep from (e.g. the free-speed one).")
-    ],
+        Path | None,
+        typer.Argument(help="Solution to seed the sweep from (default: the shipped 1.45 m/s walk)."),
+    ] = None,
     output: Annotated[Path, typer.Option("-o", "--output", help="Directory for speed_<v>.h5 files.")] = Path(
         "sweep"
     ),
@@ -279,47 +303,109 @@ def sweep_cmd(
         float | None, typer.Option(help="Speed the seed solution walks at (default: measured by replay).")
     ] = None,
     scenario_file: Annotated[
-        Path | None, typer.Option("--scenario", help="Scenario TOML (default: the seed solution's).")
+        Path | None,
+        typer.Option(
+            "--scenario", help="Scenario TOML (default: reference_data/scenarios/walk_target.toml)."
+        ),
     ] = None,
     generations: Annotated[int | None, typer.Option(help="CMA-ES generations per speed.")] = None,
     duration: HorizonOption = None,
+    robustness_trials: Annotated[
+        int, typer.Option(help="Robustness replays per test for the summary table (0 = skip).")
+    ] = 10,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
     quiet: QuietOption = False,
     json_out: JsonOption = False,
 ) -> None:
     """Speed sweep as in the paper: optimize each target speed seeded from its neighbour's solution."""
+    from gaitsim.analysis.conditions import measure_condition, write_condition_table
     from gaitsim.analysis.walk_check import assess_walk
+    from gaitsim.optimize.defaults import TARGET_SCENARIO, nearest_walk
     from gaitsim.optimize.sweep import plan_sweep, run_sweep
-    from gaitsim.results import read_results
-    from gaitsim.scenario import scenario_from_toml
+    from gaitsim.paths import reference_file
 
     try:
         values = [float(v) for v in speeds.split(",") if v.strip()]
     except ValueError:
         raise ConfigError(f"--speeds must be comma-separated numbers in m/s, got {speeds!r}") from None
-    src = read_results(solution)
-    base = load_scenario(scenario_file) if scenario_file else scenario_from_toml(src.scenario_toml)
+    if robustness_trials < 0:
+        raise ConfigError(f"--robustness-trials must be >= 0, got {robustness_trials}")
+    solution = solution or nearest_walk(1.45)
+    base = load_scenario(scenario_file or reference_file(*TARGET_SCENARIO))
     base = with_overrides(base, generations=generations, duration=duration)
     if seed_speed is None:
         seed_speed = assess_walk(replay(solution)).speed
     output.mkdir(parents=True, exist_ok=True)
     steps = plan_sweep(values, seed_speed, solution, output)
     console = Console(stderr=True)
-    rows = []
+    display = None if (quiet or json_out) else _ProgressDisplay(console, base.optimizer.generations)
 
     def report(step, res) -> None:
-        a = assess_walk(res)
-        rows.append(
-            {"target_speed": step.speed, "speed": a.speed, "verdict": a.verdict, "file": str(step.output)}
-        )
         if not (quiet or json_out):
-            console.print(f"{step.speed:.2f} m/s -> walked {a.speed:.2f} m/s: {a.verdict} ({step.output})")
+            state = f"fell after {res.duration:.1f} s" if res.fell else f"walked {res.duration:.0f} s"
+            console.print(f"{step.speed:.2f} m/s: {state} ({step.output})")
 
     with make_executor(workers=workers, scheduler=scheduler) as executor:  # one for every speed
-        run_sweep(base, steps, executor=executor, on_step=report)
+        run_sweep(
+            base,
+            steps,
+            executor=executor,
+            on_step=report,
+            on_start=display.start if display else None,
+            on_generation=display.update if display else None,
+        )
+        if display:
+            display.stop()
+        rows = [
+            measure_condition(
+                step.output.stem, step.output, executor=executor, robustness_trials=robustness_trials
+            )
+            for step in sorted(steps, key=lambda st: st.speed)
+        ]
+    table_path = write_condition_table(output / "summary.csv", rows)
     if json_out:
-        typer.echo(json.dumps(rows, indent=2))
+        typer.echo(json.dumps(rows, indent=2, default=float))
+    elif not quiet:
+        _print_condition_table(rows, f"speed sweep ({table_path})")
+    fallen = [row["condition"] for row in rows if row["walked_s"] < 20.0]
+    if fallen:
+        typer.echo(f"gaitsim: no walk found: {', '.join(fallen)} fall within 20 s ({table_path})", err=True)
+        raise typer.Exit(EXIT_NO_WALK)
+
+
+def _print_condition_table(rows: list[dict], title: str) -> None:
+    """The main columns of a condition table (every column is in the CSV)."""
+    from rich.table import Table
+
+    table = Table(title=title)
+    cols = {
+        "condition": ("condition", "{}"),
+        "speed": ("speed m/s", "{:.2f}"),
+        "walked_s": ("walked s", "{:.1f}"),
+        "stance_pct": ("stance %", "{:.1f}"),
+        "stride_length": ("stride m", "{:.2f}"),
+        "cadence": ("cadence", "{:.0f}"),
+        "hip_range": ("hip ROM", "{:.0f}"),
+        "knee_range": ("knee ROM", "{:.0f}"),
+        "ankle_range": ("ankle ROM", "{:.0f}"),
+        "vgrf_peak1": ("vGRF pk1", "{:.2f}"),
+        "vgrf_dip": ("dip", "{:.2f}"),
+        "vgrf_peak2": ("pk2", "{:.2f}"),
+        "survival_push": ("push surv.", "{:.0%}"),
+    }
+    for title_, _ in cols.values():
+        table.add_column(title_)
+    for row in rows:
+        cells = []
+        for key, (_, fmt) in cols.items():
+            v = row.get(key)
+            cell = "-" if v is None or (isinstance(v, float) and v != v) else fmt.format(v)
+            if key == "walked_s" and isinstance(v, float) and v < 20.0:
+                cell = f"[red]fell at {v:.1f}[/red]"  # a fallen walk is flagged, not shown as if fine
+            cells.append(cell)
+        table.add_row(*cells)
+    Console().print(table)
 
 
 def register(app: typer.Typer) -> None:

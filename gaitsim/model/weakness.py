@@ -60,3 +60,17 @@ def parse_weakness(items: Iterable[str]) -> dict[str, float]:
         for muscle in _muscles_named(name.strip()):
             parsed[muscle] = factor
     return parsed
+
+
+def weakness_label(weakness: Mapping[str, float], sep: str = "_") -> str:
+    """Short words for a weakness, both legs folded into the paper's abbreviation: ``{"soleus_r": 0.6,
+    "soleus_l": 0.6, "gastroc_l": 0.8}`` -> ``"SOL0.6_gastroc_l0.8"``; ``""`` for none."""
+    factors = {m: f for m, f in resolve_weakness(weakness).items() if f != 1.0}
+    words = []
+    for abbr, base in sorted(PAPER_ABBREVIATIONS.items(), key=lambda kv: MUSCLE_NAMES.index(kv[1] + "_r")):
+        r, left = factors.get(f"{base}_r"), factors.get(f"{base}_l")
+        if r is not None and r == left:
+            words.append(f"{abbr}{r:g}")
+            del factors[f"{base}_r"], factors[f"{base}_l"]
+    words += [f"{m}{f:g}" for m, f in sorted(factors.items(), key=lambda kv: MUSCLE_NAMES.index(kv[0]))]
+    return sep.join(words)

@@ -6,6 +6,7 @@ recording and writes one results file holding the walk and the optimization hist
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable
 from concurrent.futures import Executor
 from pathlib import Path
@@ -15,6 +16,7 @@ import numpy as np
 import gaitsim
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
+from gaitsim.optimize.defaults import resolve_start
 from gaitsim.optimize.space import SearchSpace, nominal_start
 from gaitsim.results import Results, read_results, write_results
 from gaitsim.scenario import Scenario
@@ -41,7 +43,7 @@ def start_point(start: str, space: SearchSpace | None = None) -> tuple[np.ndarra
         return None
     if start == "nominal":
         return nominal_start(space)
-    return load_start(start)
+    return load_start(resolve_start(start))
 
 
 def optimize_to_results(
@@ -79,6 +81,25 @@ def optimize_to_results(
     return res
 
 
+def is_finished(out: str | Path) -> bool:
+    """Whether the run writing ``out`` has finished: its results file exists and no checkpoint is left."""
+    return Path(out).exists() and not checkpoint_path(out).exists()
+
+
+def run_or_reuse(scenario: Scenario, out: str | Path, *, executor: Executor, **progress) -> Results:
+    """One condition of a sweep or batch: read ``out`` when finished (:func:`is_finished`), else optimize
+    it (resuming its checkpoint when there is one) and drop the checkpoint once the results are written.
+
+    ``progress`` are :func:`optimize_to_results`'s ``on_start`` / ``on_generation``.
+    """
+    if is_finished(out):
+        return read_results(out)
+    ckpt = checkpoint_path(out)
+    res = optimize_to_results(scenario, out, executor=executor, resume=ckpt.exists(), **progress)
+    ckpt.unlink(missing_ok=True)
+    return res
+
+
 def best_to_results(scenario: Scenario, state: OptimizationState) -> Results:
     """Replay the best solution of an optimization with recording, history attached."""
     if state.best_params is None or state.best_init is None:
@@ -92,7 +113,12 @@ def best_to_results(scenario: Scenario, state: OptimizationState) -> Results:
         "best_reward_during_optimization": state.best_reward,
         "wall_seconds": round(state.wall_seconds, 3),
         "gaitsim_version": gaitsim.__version__,
+        "start": scenario.optimizer.start,
     }
+    seed_file = resolve_start(scenario.optimizer.start)
+    if Path(seed_file).is_file():  # the walk it was seeded from, named and fingerprinted
+        provenance["seeded_from"] = scenario.optimizer.start
+        provenance["seeded_from_sha256"] = hashlib.sha256(Path(seed_file).read_bytes()).hexdigest()
     return outcome_to_results(
         scenario, state.best_params, state.best_init, outcome, optimization=history, provenance=provenance
     )

@@ -1,0 +1,82 @@
+"""What ``gaitsim simulate`` runs when no scenario file is given, and what a condition is called.
+
+* No target speed and no weakness: the walk search (``walk_search.toml``: free speed from the field's
+  nominal start, measure-based objective, compliant tendons).
+* A target speed or a weakness: a continuation (``walk_target.toml``: robust fitness, small step size)
+  seeded from the shipped normal walk nearest the target speed (1.45 m/s when only a weakness is given) —
+  the paper's experiments start from a walk, not from nothing.
+
+The paper's literal recipe (uniform random start, its reward, rigid tendons) is
+``reference_data/scenarios/paper.toml``.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from gaitsim.errors import ConfigError
+from gaitsim.model.weakness import weakness_label
+from gaitsim.paths import reference_data_dir, reference_file
+from gaitsim.scenario import Scenario, is_free_speed, load_scenario
+
+#: m/s: a weakness without a target speed is simulated at the paper's 1.45 m/s.
+WEAKNESS_SPEED = 1.45
+SEARCH_SCENARIO = ("scenarios", "walk_search.toml")
+TARGET_SCENARIO = ("scenarios", "walk_target.toml")
+_SHIPPED_SPEED = re.compile(r"^speed_(\d+(?:\.\d+)?)\.h5$")
+
+
+def condition_name(s: Scenario) -> str:
+    """A name that says the condition, e.g. ``speed_1.45_SOL0.6`` or ``free_speed``."""
+    name = "free_speed" if is_free_speed(s.task.target_speed) else f"speed_{s.task.target_speed:.2f}"
+    label = weakness_label(s.model.weakness)
+    return f"{name}_{label}" if label else name
+
+
+def shipped_speed_walks() -> dict[float, Path]:
+    """Target speed (m/s) -> shipped normal walk ``solutions/speed_<v>.h5``."""
+    found = {}
+    for path in sorted(reference_file("solutions").glob("speed_*.h5")):
+        m = _SHIPPED_SPEED.match(path.name)
+        if m:
+            found[float(m.group(1))] = path
+    return found
+
+
+def nearest_walk(speed: float) -> Path:
+    """The shipped normal walk whose target speed is nearest ``speed``."""
+    walks = shipped_speed_walks()
+    if not walks:
+        raise ConfigError("no shipped target-speed walk (reference_data/solutions/speed_*.h5) to start from")
+    return walks[min(walks, key=lambda v: (abs(v - speed), v))]
+
+
+def resolve_start(start: str) -> str:
+    """``optimizer.start`` as a usable path: as given when it exists, else inside the shipped data
+    (scenario files name shipped solutions as ``reference_data/solutions/...`` from the repository root)."""
+    if start in ("random", "nominal") or Path(start).exists():
+        return start
+    rel = Path(start)
+    if rel.parts and rel.parts[0] == "reference_data":
+        rel = Path(*rel.parts[1:])
+    shipped = reference_data_dir() / rel
+    return str(shipped) if shipped.exists() else start
+
+
+def default_scenario(
+    *, target_speed: float | None = None, weakness: dict[str, float] | None = None
+) -> Scenario:
+    """The scenario of ``gaitsim simulate`` without a scenario file (see the module docstring)."""
+    weakness = dict(weakness or {})
+    free = target_speed is not None and is_free_speed(target_speed)
+    if (target_speed is None or free) and not weakness:
+        return load_scenario(reference_file(*SEARCH_SCENARIO))
+    if free:  # a weakness at free speed: from the shipped free walk
+        speed, start = 0.0, "reference_data/solutions/free_speed.h5"
+    else:
+        speed = WEAKNESS_SPEED if target_speed is None else float(target_speed)
+        start = f"reference_data/solutions/{nearest_walk(speed).name}"
+    base = load_scenario(reference_file(*TARGET_SCENARIO))
+    s = base.replace(task={"target_speed": speed}, model={"weakness": weakness}, optimizer={"start": start})
+    return s.replace(name=condition_name(s))

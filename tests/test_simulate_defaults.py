@@ -1,0 +1,68 @@
+"""`gaitsim simulate` without a scenario file: the walk search, or a continuation from a shipped walk."""
+
+from __future__ import annotations
+
+import hashlib
+
+from typer.testing import CliRunner
+
+from gaitsim.optimize.defaults import condition_name, default_scenario, nearest_walk, shipped_speed_walks
+from gaitsim.paths import reference_file
+from gaitsim.results import read_results
+from gaitsim_cli.app import app
+
+runner = CliRunner()
+TINY = ["--generations", "1", "--popsize", "4", "--duration", "0.4", "--workers", "1", "--quiet"]
+
+
+def test_no_condition_is_the_walk_search():
+    s = default_scenario()
+    assert s.optimizer.start == "nominal" and s.objective.kind == "measures" and s.model.muscle == "compliant"
+    assert s.task.target_speed == 0.0
+
+
+def test_a_weakness_continues_from_the_shipped_walk_at_1_45():
+    s = default_scenario(weakness={"soleus_r": 0.6, "soleus_l": 0.6})
+    assert s.task.target_speed == 1.45
+    assert s.optimizer.start == "reference_data/solutions/speed_1.45.h5"
+    assert s.optimizer.evaluations >= 2  # robust fitness: a disturbed walk is scored too
+    assert s.name == "speed_1.45_SOL0.6"
+
+
+def test_a_target_speed_starts_from_the_nearest_shipped_walk():
+    walks = shipped_speed_walks()
+    assert 1.45 in walks
+    for speed in (0.8, 1.3, 1.8):
+        expected = min(walks, key=lambda v: (abs(v - speed), v))
+        assert nearest_walk(speed) == walks[expected]
+        s = default_scenario(target_speed=speed)
+        assert s.optimizer.start.endswith(walks[expected].name) and s.task.target_speed == speed
+
+
+def test_condition_names_read_as_the_condition():
+    base = default_scenario(weakness={"gastroc_r": 0.8, "gastroc_l": 0.8, "soleus_l": 0.5})
+    assert condition_name(base) == "speed_1.45_GAS0.8_soleus_l0.5"
+    assert condition_name(default_scenario()) == "free_speed"
+
+
+def test_simulate_weak_on_defaults_is_seeded_from_the_shipped_walk(tmp_path):
+    out = tmp_path / "sol60.h5"
+    r = runner.invoke(app, ["simulate", "--weak", "SOL=0.6", *TINY, "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    res = read_results(out)
+    assert res.weakness == {"soleus_l": 0.6, "soleus_r": 0.6}
+    assert res.target_speed == 1.45 and not res.fell
+    seed = reference_file("solutions", "speed_1.45.h5")
+    assert res.provenance["seeded_from"] == "reference_data/solutions/speed_1.45.h5"
+    assert res.provenance["seeded_from_sha256"] == hashlib.sha256(seed.read_bytes()).hexdigest()
+    assert 'name = "speed_1.45_SOL0.6"' in res.scenario_toml
+
+
+def test_a_condition_without_a_walk_says_so_and_fails(tmp_path):
+    out = tmp_path / "none.h5"
+    fall_at_once = ["--set", "task.fall_height=1.5"]  # the pelvis starts below 1.5 m: every candidate falls
+    r = runner.invoke(app, ["simulate", "--weak", "SOL=0.6", *TINY, *fall_at_once, "-o", str(out)])
+    assert r.exit_code == 4
+    assert "gaitsim: no walk found:" in r.stderr and "fell after" in r.stderr
+    assert "seeded from reference_data/solutions/speed_1.45.h5" in r.stderr
+    assert read_results(out).fell  # kept for inspection, marked as a fall
