@@ -113,15 +113,16 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
     """The figure groups (file stem, title, inputs), each only when its solutions are shipped.
 
     Free speed vs normative (paper Fig 3); the speed sweep, free speed included (Figs 4–6); one group
-    per set of weakened muscles beside the full-strength free-speed walk of the same muscle model (GAS:
-    Figs 7–8, SOL: Figs 9–10) — a weakness is compared with the walk of the model it weakened.
+    per set of weakened muscles (GAS: Figs 7–8, SOL: Figs 9–10, SOL+GAS) and one page with every weakness,
+    each beside the full-strength walk it is compared with: the one of the same muscle model at the same
+    target speed (the weakness runs start from it), else that model's free-speed walk.
     """
-    full_strength = [r for r in replayed if r.free_speed and not r.weakness]
-    free = full_strength[:1]
+    full_strength = [r for r in replayed if not r.weakness]
+    free = [r for r in full_strength if r.free_speed][:1]
     groups = []
     if free:
         groups.append(("free_speed", "Free-speed walking against normative data (paper Fig 3)", free))
-    sweep = [r for r in replayed if not r.free_speed and not r.weakness]
+    sweep = [r for r in full_strength if not r.free_speed]
     if sweep:
         groups.append(
             (
@@ -140,9 +141,22 @@ def showcase_groups(replayed: list[Replayed]) -> list[tuple[str, str, list[Repla
             (f"{muscles.lower().replace('+', '_')}_weakness", f"{muscles} weakness against full strength"),
         )
         weak = sorted(weak, key=lambda r: sorted(r.weakness.values()), reverse=True)
-        same_model = [r for r in full_strength if r.muscle == weak[0].muscle][:1]
-        groups.append((stem, title, same_model + weak))
+        groups.append((stem, title, _baseline(full_strength, weak[0]) + weak))
+    every = [r for r in replayed if r.weakness]
+    if len(by_muscles) > 1:
+        every.sort(key=lambda r: (_weakness_key(r.weakness), sorted(r.weakness.values())), reverse=True)
+        speeds = {r.target_speed for r in every}
+        at = f" at {every[0].target_speed:g} m/s" if len(speeds) == 1 and not every[0].free_speed else ""
+        title = f"Plantarflexor weakness{at}: full strength against every weakness"
+        groups.append(("weakness_comparison", title, _baseline(full_strength, every[0]) + every))
     return groups
+
+
+def _baseline(full_strength: list[Replayed], weak: Replayed) -> list[Replayed]:
+    """The full-strength walk a weak one is compared with (see :func:`showcase_groups`), as a list."""
+    same_model = [r for r in full_strength if r.muscle == weak.muscle]
+    same_speed = [r for r in same_model if r.target_speed == weak.target_speed]
+    return (same_speed or [r for r in same_model if r.free_speed])[:1]
 
 
 def _weakness_key(weakness: dict[str, float]) -> str:

@@ -31,6 +31,7 @@ def test_showcase_groups_follow_the_papers_figures():
         "speed_sweep": ["free_speed", "speed_1.1", "speed_1.6"],
         "gas_weakness": ["free_speed", "gas50"],
         "sol_weakness": ["free_speed", "sol80", "sol60"],  # full strength first, then weaker and weaker
+        "weakness_comparison": ["free_speed", "sol80", "sol60", "gas50"],  # every weakness on one page
     }
 
 
@@ -85,3 +86,18 @@ def test_a_weakness_is_shown_beside_the_full_strength_walk_of_its_own_muscle_mod
     groups = {stem: [r.solution.name for r in g] for stem, _, g in showcase_groups([compliant, rigid, weak])}
     assert groups["free_speed"] == ["free_speed.h5"]
     assert groups["sol_weakness"] == ["free_speed_paper.h5", "weak_SOL0.6.h5"]
+
+
+def test_target_speed_weakness_is_shown_beside_the_normal_walk_at_that_speed_and_on_one_page():
+    free = Replayed(Path("free_speed.h5"), Path("/tmp/a.h5"), 0.0, {}, "compliant")
+    normal = Replayed(Path("speed_1.45.h5"), Path("/tmp/b.h5"), 1.45, {}, "compliant")
+    fast = Replayed(Path("speed_1.80.h5"), Path("/tmp/c.h5"), 1.8, {}, "compliant")
+    sol = Replayed(Path("speed_1.45_SOL0.6.h5"), Path("/tmp/d.h5"), 1.45, {"SOL": 0.6}, "compliant")
+    gas = Replayed(Path("speed_1.45_GAS0.8.h5"), Path("/tmp/e.h5"), 1.45, {"GAS": 0.8}, "compliant")
+    groups = {
+        stem: [r.solution.name for r in g] for stem, _, g in showcase_groups([free, normal, fast, sol, gas])
+    }
+    assert groups["speed_sweep"] == ["free_speed.h5", "speed_1.45.h5", "speed_1.80.h5"]
+    assert groups["sol_weakness"] == ["speed_1.45.h5", "speed_1.45_SOL0.6.h5"]
+    assert groups["gas_weakness"] == ["speed_1.45.h5", "speed_1.45_GAS0.8.h5"]
+    assert groups["weakness_comparison"] == ["speed_1.45.h5", "speed_1.45_SOL0.6.h5", "speed_1.45_GAS0.8.h5"]

@@ -95,3 +95,26 @@ def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path
         assert 100 <= q.cadence <= 125
     long = replay(path, duration=60.0)
     assert not long.fell and long.duration == pytest.approx(60.0)
+
+
+TARGET = [p for p in SOLUTIONS if read_results(p).target_speed > 0 and not p.name.startswith("weak_")]
+
+
+@pytest.mark.parametrize("path", TARGET, ids=lambda p: p.name)
+def test_target_speed_walks_walk_20_s_at_their_speed_without_hyperextension(path, tmp_path):
+    """Issues 10/11: every shipped target-speed walk (sweep and weakness) walks 20 s, its speed over the
+    last 10 s within 0.05 m/s of the target, its stance knee never more than 5 deg hyperextended."""
+    from gaitsim.analysis import load_cycles
+    from gaitsim.analysis.human_likeness import assess_human_likeness
+    from gaitsim.model import COORDINATES
+    from gaitsim.results import write_results
+    from gaitsim.walking import window_speed
+
+    res = replay(path, duration=20.0)
+    assert not res.fell and res.duration == pytest.approx(20.0), res.fall_reason
+    tr = res.trajectory
+    speed = window_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], start=10.0)
+    assert abs(speed - res.target_speed) <= 0.05, speed
+    h = assess_human_likeness(load_cycles(write_results(tmp_path / "w.h5", res)))
+    for q in h.sides.values():
+        assert q.stance_knee_min >= -5.0  # deg, knee flexion +
