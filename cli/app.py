@@ -99,9 +99,17 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 
 def _register_commands() -> None:
     # Each module owns one command group and adds itself to ``app``.
-    from gaitsim_cli import data_cmd, model_cmd, quality_cmd, report_cmd, robustness_cmd, simulate_cmd
+    from gaitsim_cli import (
+        batch_cmd,
+        data_cmd,
+        model_cmd,
+        quality_cmd,
+        report_cmd,
+        robustness_cmd,
+        simulate_cmd,
+    )
 
-    for module in (model_cmd, simulate_cmd, robustness_cmd, quality_cmd, data_cmd, report_cmd):
+    for module in (model_cmd, simulate_cmd, batch_cmd, robustness_cmd, quality_cmd, data_cmd, report_cmd):
         module.register(app)
 
 

@@ -288,13 +288,22 @@ def scenario_from_toml(text: str, *, source: str = "scenario") -> Scenario:
     return scenario_from_dict(data, source=source)
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read a scenario file; any problem is a one-line :class:`ConfigError` naming the file."""
+def read_toml_file(path: str | Path, what: str) -> dict[str, Any]:
+    """The table of a TOML file; a missing, unreadable or malformed file is a :class:`ConfigError` naming it
+    (``what``: the kind of file, for the message, e.g. "scenario")."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise ConfigError("scenario file not found", path) from None
+        raise ConfigError(f"{what} file not found", path) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"cannot read scenario file ({exc})", path) from None
-    return scenario_from_toml(text, source=str(path))
+        raise ConfigError(f"cannot read {what} file ({exc})", path) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"not valid TOML: {exc}", path) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read a scenario file; any problem is a one-line :class:`ConfigError` naming the file."""
+    return scenario_from_dict(read_toml_file(path, "scenario"), source=str(path))

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from counting_executor import CountingExecutor
 
 from gaitsim.optimize.executors import InlineExecutor
 from gaitsim.optimize.job import optimize_to_results
@@ -26,21 +27,12 @@ def test_plan_goes_outward_from_the_seed_speed(tmp_path):
     }
 
 
-class _CountingExecutor(InlineExecutor):
-    def __init__(self) -> None:
-        self.calls = 0
-
-    def submit(self, fn, /, *args, **kwargs):
-        self.calls += 1
-        return super().submit(fn, *args, **kwargs)
-
-
 def test_smoke_sweep_seeds_each_speed_and_reuses_finished_ones(tmp_path):
     base = Scenario().replace(task={"duration": 0.5}, optimizer={"popsize": 4, "generations": 1, "seed": 2})
     seed = tmp_path / "seed.h5"
     optimize_to_results(base, seed, executor=InlineExecutor())
     steps = plan_sweep([1.2, 1.4], 1.3, seed, tmp_path / "sweep")
-    executor = _CountingExecutor()
+    executor = CountingExecutor()
     results = run_sweep(base, steps, executor=executor)
     assert executor.calls == 2 * 4  # both speeds evaluated on the one executor passed in
     assert [r.target_speed for r in results] == [1.4, 1.2]

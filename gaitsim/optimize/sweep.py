@@ -14,8 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gaitsim.errors import ConfigError
-from gaitsim.optimize.job import checkpoint_path, optimize_to_results
-from gaitsim.results import Results, read_results
+from gaitsim.optimize.job import run_or_reuse
+from gaitsim.results import Results
 from gaitsim.scenario import Scenario
 
 
@@ -61,19 +61,12 @@ def run_sweep(
     (and has no checkpoint left) is reused."""
     done: list[Results] = []
     for step in steps:
-        ckpt = checkpoint_path(step.output)
-        if step.output.exists() and not ckpt.exists():
-            res = read_results(step.output)
-        else:
-            scenario = base.replace(
-                name=f"speed_{step.speed:.2f}",
-                task={"target_speed": step.speed},
-                optimizer={"start": str(step.start)},
-            )
-            res = optimize_to_results(
-                scenario, step.output, executor=executor, resume=ckpt.exists(), **progress
-            )
-            ckpt.unlink(missing_ok=True)
+        scenario = base.replace(
+            name=f"speed_{step.speed:.2f}",
+            task={"target_speed": step.speed},
+            optimizer={"start": str(step.start)},
+        )
+        res = run_or_reuse(scenario, step.output, executor=executor, **progress)
         done.append(res)
         if on_step is not None:
             on_step(step, res)

@@ -1,0 +1,248 @@
+"""Batches: the planned grid, its names and order, bad files named; in-process = Dask; resumption; the CLI."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from counting_executor import CountingExecutor
+from typer.testing import CliRunner
+
+from gaitsim.errors import ConfigError
+from gaitsim.optimize.batch import Batch, ConditionSpec, load_batch, plan_batch, run_batch
+from gaitsim.optimize.executors import InlineExecutor
+from gaitsim.optimize.job import checkpoint_path, optimize_to_results
+from gaitsim.paths import reference_file
+from gaitsim.results import read_results
+from gaitsim.scenario import Scenario
+from gaitsim_cli.app import app
+
+# tiny rigid runs (~0.3 s a condition); at seed 3 the normal condition walks its 0.5 s, SOL 0.6 falls
+SMOKE = Scenario(name="smoke").replace(
+    task={"duration": 0.5}, optimizer={"popsize": 4, "generations": 2, "seed": 3}
+)
+TWO = Batch(scenario=SMOKE, weakness=({}, {"SOL": 0.6}))
+
+
+# --- planning ------------------------------------------------------------------------------------------
+
+
+def test_plan_is_speeds_x_weakness_x_seeds_named_by_condition(tmp_path):
+    batch = Batch(scenario=SMOKE, speeds=(1.2, 0.0), seeds=(1, 2), weakness=({}, {"SOL": 0.6}))
+    plan = plan_batch(batch, tmp_path)
+    assert [c.name for c in plan] == [
+        "speed_1.20_s1",
+        "speed_1.20_s2",
+        "speed_1.20_SOL0.6_s1",
+        "speed_1.20_SOL0.6_s2",
+        "free_speed_s1",
+        "free_speed_s2",
+        "free_speed_SOL0.6_s1",
+        "free_speed_SOL0.6_s2",
+    ]
+    last = plan[-1]
+    assert last.output == tmp_path / "free_speed_SOL0.6_s2.h5"
+    assert last.scenario.name == last.name
+    assert (last.scenario.task.target_speed, last.scenario.optimizer.seed) == (0.0, 2)
+    assert last.scenario.model.weakness == {"SOL": 0.6}
+    assert last.scenario.optimizer.generations == 2 and last.after is None
+    # one seed: no seed in the names; nothing listed: the scenario's speed, seed and weakness
+    assert [c.name for c in plan_batch(Batch(scenario=SMOKE, seeds=(4,)), tmp_path)] == ["free_speed"]
+
+
+def test_a_condition_seeded_from_another_comes_after_it(tmp_path):
+    batch = Batch(
+        scenario=SMOKE,
+        speeds=(1.2, 1.4),
+        weakness=({"GAS": 0.6, "SOL": 0.6},),
+        conditions=(
+            ConditionSpec(weakness={"SOL": 0.2}, speed=1.2, start="@speed_1.20_SOL0.3"),  # by name
+            ConditionSpec(weakness={"SOL": 0.3, "GAS": 0.3}, start="@SOL0.6_GAS0.6"),  # by weakness
+            ConditionSpec(weakness={"SOL": 0.3}, speed=1.2),
+        ),
+    )
+    plan = plan_batch(batch, tmp_path)
+    assert [c.name for c in plan] == [
+        "speed_1.20_GAS0.6_SOL0.6",
+        "speed_1.40_GAS0.6_SOL0.6",
+        "speed_1.20_SOL0.3",
+        "speed_1.20_SOL0.2",
+        "speed_1.20_GAS0.3_SOL0.3",
+        "speed_1.40_GAS0.3_SOL0.3",
+    ]
+    by_name = {c.name: c for c in plan}
+    for name, parent in [
+        ("speed_1.20_SOL0.2", "speed_1.20_SOL0.3"),
+        ("speed_1.20_GAS0.3_SOL0.3", "speed_1.20_GAS0.6_SOL0.6"),  # the one at its own speed
+        ("speed_1.40_GAS0.3_SOL0.3", "speed_1.40_GAS0.6_SOL0.6"),
+    ]:
+        assert by_name[name].after == parent
+        assert by_name[name].scenario.optimizer.start == str((tmp_path / f"{parent}.h5").resolve())
+    assert by_name["speed_1.20_SOL0.3"].scenario.optimizer.start == "random"
+
+
+def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
+    plan = plan_batch(load_batch(reference_file("batches", "weakness_set.toml")), tmp_path)
+    assert [c.name for c in plan] == [
+        "speed_1.45_SOL0.8",
+        "speed_1.45_SOL0.6",
+        "speed_1.45_GAS0.8",
+        "speed_1.45_GAS0.6",
+        "speed_1.45_GAS0.6_SOL0.6",
+        "speed_1.45_GAS0.3_SOL0.3",
+    ]
+    seed = reference_file("solutions", "speed_1.45.h5").resolve()
+    for c in plan[:-1]:
+        assert c.scenario.optimizer.start == str(seed)  # absolute: resumable from any directory
+    assert plan[-1].after == "speed_1.45_GAS0.6_SOL0.6"
+    assert {c.scenario.task.target_speed for c in plan} == {1.45}
+    assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
+
+
+@pytest.fixture
+def smoke_scenario(tmp_path):
+    (tmp_path / "smoke.toml").write_text(SMOKE.to_toml())  # found beside the batch file, not in cwd
+    return tmp_path / "smoke.toml"
+
+
+def test_files_are_found_beside_the_batch_file(tmp_path, smoke_scenario, monkeypatch):
+    (tmp_path / "seed.h5").write_bytes(b"")  # only looked for when planning
+    (tmp_path / "b.toml").write_text('scenario = "smoke.toml"\nstart = "seed.h5"\nspeeds = [1.3]\n')
+    monkeypatch.chdir(tmp_path.parent)
+    batch = load_batch(tmp_path / "b.toml")
+    assert batch.name == "b" and batch.scenario.task.duration == 0.5  # smoke.toml
+    [c] = plan_batch(batch, "out")
+    assert c.scenario.optimizer.start == str((tmp_path / "seed.h5").resolve())
+    assert c.output == Path("out") / "speed_1.30.h5"
+
+
+@pytest.mark.parametrize(
+    ("text", "problem"),
+    [
+        ('scenario = "nope.toml"', "scenario file not found: nope.toml"),
+        ("speeds = [1.45]", "no base scenario"),
+        ('scenario = "smoke.toml"\nspeed = [1.45]', "unknown key(s) ['speed']"),
+        ('scenario = "smoke.toml"\nspeeds = 1.45', "speeds must be a list"),
+        ('scenario = "smoke.toml"\nseeds = [1.5]', "seeds item must be an integer"),
+        ('scenario = "smoke.toml"\nspeeds = [7]', "speeds must be in [0, 5)"),
+        ('scenario = "smoke.toml"\nweakness = [{SOLEUS = 0.6}]', "unknown muscle 'SOLEUS'"),
+        ('scenario = "smoke.toml"\nweakness = [{SOL = 1.5}]', "(0, 1]"),
+        ('scenario = "smoke.toml"\nweakness = [{}, {}]', "listed twice"),
+        ('scenario = "smoke.toml"\nstart = "missing.h5"', "start solution not found: missing.h5"),
+        ('scenario = "smoke.toml"\n[set]\noptimizer = {popsiz = 4}', "[set]: unknown key(s) ['popsiz']"),
+        ('scenario = "smoke.toml"\n[[condition]]\nseed = "one"', "[[condition]] 1 seed must be an integer"),
+        (
+            'scenario = "smoke.toml"\n[[condition]]\nweakness = {SOL = 0.5}\nstart = "@nothing"',
+            "names none of the conditions",
+        ),
+        (
+            'scenario = "smoke.toml"\n[[condition]]\nweakness = {SOL = 0.5}\nstart = "@SOL0.4"\n'
+            '[[condition]]\nweakness = {SOL = 0.4}\nstart = "@SOL0.5"',
+            "start from each other's output",
+        ),
+        ('scenario = "smoke.toml"\nspeeds = [', "not valid TOML"),
+    ],
+)
+def test_a_bad_batch_file_is_one_error_naming_it(tmp_path, smoke_scenario, text, problem):
+    path = tmp_path / "bad.toml"
+    path.write_text(text + "\n")
+    with pytest.raises(ConfigError) as err:
+        plan_batch(load_batch(path), tmp_path / "out")
+    assert str(err.value).startswith(f"{path}: ")
+    assert problem in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+# --- running ---------------------------------------------------------------------------------------------
+
+
+def test_smoke_batch_on_a_two_thread_dask_worker_matches_in_process(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    inline = run_batch(plan_batch(TWO, tmp_path / "inline"), executor=InlineExecutor())
+    with (
+        distributed.LocalCluster(
+            n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None
+        ) as lc,
+        distributed.Client(lc) as client,
+    ):
+        on_dask = run_batch(plan_batch(TWO, tmp_path / "dask"), executor=client.get_executor())
+    assert len(inline) == len(on_dask) == 2
+    for a, b in zip(inline, on_dask, strict=True):
+        assert np.array_equal(a.optimization["best"], b.optimization["best"])  # every generation's best
+        assert np.array_equal(a.optimization["mean"], b.optimization["mean"])
+        assert np.array_equal(a.params, b.params) and np.array_equal(a.init_state, b.init_state)
+    assert [r.weakness for r in on_dask] == [{}, {"SOL": 0.6}]
+
+
+def test_finished_conditions_are_read_and_a_checkpointed_one_resumes(tmp_path):
+    plan = plan_batch(TWO, tmp_path / "batch")
+    interrupted = plan[1]  # stopped after its first generation: results and checkpoint on disk
+    first_generation = interrupted.scenario.replace(optimizer={"generations": 1})
+    optimize_to_results(first_generation, interrupted.output, executor=InlineExecutor())
+    assert checkpoint_path(interrupted.output).exists() and not interrupted.finished
+    executor = CountingExecutor()
+    results = run_batch(plan, executor=executor)
+    assert executor.calls == 4 * 2 + 4 * 1  # the first in full, the other's generation left
+    assert all(c.finished for c in plan)  # checkpoints gone once the results are written
+    straight = run_batch(plan_batch(TWO, tmp_path / "straight"), executor=InlineExecutor())
+    assert np.array_equal(results[1].optimization["best"], straight[1].optimization["best"])
+    assert np.array_equal(results[1].params, straight[1].params)  # resumed = uninterrupted
+
+    mtimes = [c.output.stat().st_mtime_ns for c in plan]
+    seen = []
+    again = run_batch(plan, executor=executor, on_condition=lambda c, res: seen.append(c.name))
+    assert executor.calls == 12  # nothing evaluated: both read from disk
+    assert [c.output.stat().st_mtime_ns for c in plan] == mtimes
+    assert seen == [c.name for c in plan]
+    for a, b in zip(again, results, strict=True):
+        assert np.array_equal(a.params, b.params)
+
+
+# --- the command -----------------------------------------------------------------------------------------
+
+runner = CliRunner()
+
+
+def test_cli_runs_a_batch_writes_its_summary_and_flags_the_fall(tmp_path, smoke_scenario):
+    batch = tmp_path / "smoke_batch.toml"
+    batch.write_text('name = "smoke"\nscenario = "smoke.toml"\nweakness = [{}, {SOL = 0.6}]\n')
+    out = tmp_path / "out"
+    args = ["batch", str(batch), "-o", str(out), "--workers", "1"]
+    r = runner.invoke(app, args, env={"COLUMNS": "200"})
+    assert r.exit_code == 4, r.output  # one condition fell: flagged, the other still run
+    res = {name: read_results(out / f"{name}.h5") for name in ("free_speed", "free_speed_SOL0.6")}
+    assert not res["free_speed"].fell and res["free_speed_SOL0.6"].fell
+    fell = f"fell after {res['free_speed_SOL0.6'].duration:.2f} s"
+    assert fell in r.stdout and "free_speed_SOL0.6" in r.stdout  # the table
+    assert "[2/2] free_speed_SOL0.6: " + fell in r.stderr
+    assert "no walk found: the best candidate of free_speed_SOL0.6 fell" in r.stderr
+
+    with open(out / "summary.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [row["condition"] for row in rows] == list(res)
+    assert rows[0]["weakness"] == "none" and "SOL" in rows[1]["weakness"]
+    for row in rows:
+        assert float(row["walked_s [s]"]) == pytest.approx(res[row["condition"]].duration, rel=1e-3)
+        assert float(row["reward"]) == pytest.approx(res[row["condition"]].reward["total"], rel=1e-3)
+
+    mtimes = [p.stat().st_mtime_ns for p in sorted(out.glob("*.h5"))]
+    r = runner.invoke(app, [*args, "--json"])  # again: both finished, read
+    assert r.exit_code == 4
+    assert [p.stat().st_mtime_ns for p in sorted(out.glob("*.h5"))] == mtimes
+    summary = json.loads(r.stdout)
+    assert [(s["condition"], s["fell"], s["walked_s"]) for s in summary] == [
+        (name, x.fell, x.duration) for name, x in res.items()
+    ]
+
+
+def test_cli_reports_a_bad_batch_file_in_one_line(tmp_path, smoke_scenario):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('scenario = "smoke.toml"\nweakness = [{SOLEUS = 0.6}]\n')
+    r = runner.invoke(app, ["batch", str(bad), "-o", str(tmp_path / "out")])
+    assert r.exit_code == 2
+    assert r.stderr.startswith(f"gaitsim: error: {bad}: unknown muscle 'SOLEUS'")
+    assert r.stderr.count("\n") == 1
+    assert not (tmp_path / "out").exists()
