@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from pathlib import Path
@@ -15,6 +16,12 @@ from gaitsim.results import read_results
 from gaitsim.simulation.replay import replay
 
 SOLUTIONS = sorted(reference_file("solutions").glob("*.h5"))
+
+
+@functools.cache
+def _replay(path: Path, duration: float | None = None):
+    """One replay per solution and horizon for the whole module (the tests only read it)."""
+    return replay(path, duration=duration)
 FREE = [p for p in SOLUTIONS if p.name.startswith("free_speed")]
 
 
@@ -27,7 +34,7 @@ def test_free_speed_solution_passes_the_walking_acceptance(path):
     """Issue 4 acceptance, by replay of the shipped parameters-only file."""
     src = read_results(path)
     assert src.trajectory is None  # parameters only; time series come back by replay
-    res = replay(path)
+    res = _replay(path)
     a = assess_walk(res)
     assert not res.fell, res.fall_reason
     assert res.duration == pytest.approx(20.0)  # the full 20 s
@@ -44,7 +51,7 @@ def test_free_speed_solution_passes_the_walking_acceptance(path):
 @pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
 def test_every_shipped_solution_replays_its_stored_reward(path):
     src = read_results(path)
-    res = replay(path)
+    res = _replay(path)
     assert np.isfinite(res.reward["total"])
     assert res.reward["total"] == src.reward["total"]
     assert src.provenance.get("model_sha256") == res.provenance["model_sha256"]
@@ -77,7 +84,7 @@ def test_every_shipped_solution_is_recorded_before_the_restructure():
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
 def test_replay_is_bit_identical_to_before_the_restructure(path):
-    assert _replay_sha256(replay(path)) == BEFORE_RESTRUCTURE[path.name]
+    assert _replay_sha256(_replay(path)) == BEFORE_RESTRUCTURE[path.name]
 
 
 def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path):
@@ -110,7 +117,7 @@ def test_target_speed_walks_walk_20_s_at_their_speed_without_hyperextension(path
     from gaitsim.results import write_results
     from gaitsim.walking import window_speed
 
-    res = replay(path, duration=20.0)
+    res = _replay(path, 20.0)
     assert not res.fell and res.duration == pytest.approx(20.0), res.fall_reason
     tr = res.trajectory
     speed = window_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], start=10.0)
