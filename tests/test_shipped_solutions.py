@@ -22,6 +22,8 @@ SOLUTIONS = sorted(reference_file("solutions").glob("*.h5"))
 def _replay(path: Path, duration: float | None = None):
     """One replay per solution and horizon for the whole module (the tests only read it)."""
     return replay(path, duration=duration)
+
+
 FREE = [p for p in SOLUTIONS if p.name.startswith("free_speed")]
 
 
