@@ -9,15 +9,14 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
-from rich.table import Table
 
-from gaitsim.analysis.conditions import condition_row, write_condition_table
+from gaitsim.analysis.conditions import TABLE_REPLAY_S, measure_condition, write_condition_table
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.batch import BatchCondition, load_batch, plan_batch, run_batch
 from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
 from gaitsim.optimize.executors import make_executor
 from gaitsim.results import Results
-from gaitsim.simulation.replay import replay
+from gaitsim_cli.condition_table import fallen_conditions, print_condition_table
 from gaitsim_cli.options import JsonOption, QuietOption, SchedulerOption, WorkersOption
 from gaitsim_cli.simulate_cmd import EXIT_NO_WALK, _ProgressDisplay, no_walk_statement
 
@@ -54,50 +53,10 @@ class _BatchDisplay:
             self.bar = None
 
 
-def summary_row(c: BatchCondition, res: Results) -> dict[str, float | str]:
-    """The condition-table row of one condition's walk (:func:`gaitsim.analysis.conditions.condition_row`)."""
-    return condition_row(c.name, res if res.trajectory is not None else replay(c.output))
-
-
 def _json_row(row: dict, c: BatchCondition, res: Results) -> dict:
     out = {k: None if isinstance(v, float) and not math.isfinite(v) else v for k, v in row.items()}
     out.update(fell=res.fell, fall_reason=res.fall_reason, output=str(c.output))
     return out
-
-
-def _print_table(title: str, rows: list[dict], results: list[Results]) -> None:
-    table = Table(title=title)
-    for head in ("condition", "speed m/s", "walked s", "stance %", "cadence"):
-        table.add_column(head)
-
-    def cell(value, fmt: str) -> str:
-        return "-" if not math.isfinite(value) else format(value, fmt)
-
-    for row, res in zip(rows, results, strict=True):
-        walked = f"fell after {res.duration:.2f} s" if res.fell else cell(row["walked_s"], ".1f")
-        table.add_row(
-            row["condition"],
-            cell(row["speed"], ".2f"),
-            walked,
-            cell(row["stance_pct"], ".1f"),
-            cell(row["cadence"], ".0f"),
-        )
-    Console().print(table)
-
-
-def _run(
-    conditions: list[BatchCondition], display: _BatchDisplay | None, **executor_options
-) -> list[Results]:
-    """The batch on one executor (:func:`make_executor`), the display stopped however it ends."""
-    hooks = {}
-    if display is not None:
-        hooks = {"on_start": display.start, "on_generation": display.update, "on_condition": display.done}
-    try:
-        with make_executor(**executor_options) as executor:  # one for every condition
-            return run_batch(conditions, executor=executor, **hooks)
-    finally:
-        if display is not None:
-            display.stop()
 
 
 def batch_cmd(
@@ -110,17 +69,34 @@ def batch_cmd(
     ],
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
+    robustness_trials: Annotated[
+        int, typer.Option(help="Robustness replays per test for the summary table (0 = skip).")
+    ] = 10,
     quiet: QuietOption = False,
     json_out: JsonOption = False,
 ) -> None:
     """Optimize each condition of a batch in turn; finished ones are skipped, interrupted ones resume."""
     if output.exists() and not output.is_dir():
         raise ConfigError("the output must be a directory", output)
+    if robustness_trials < 0:
+        raise ConfigError(f"--robustness-trials must be >= 0, got {robustness_trials}")
     batch = load_batch(batch_file)
     conditions = plan_batch(batch, output)
     display = None if (quiet or json_out) else _BatchDisplay(Console(stderr=True), conditions)
+    hooks = {}
+    if display is not None:
+        hooks = {"on_start": display.start, "on_generation": display.update, "on_condition": display.done}
     try:
-        results = _run(conditions, display, workers=workers, scheduler=scheduler)
+        with make_executor(workers=workers, scheduler=scheduler) as executor:  # one for the whole batch
+            try:
+                results = run_batch(conditions, executor=executor, **hooks)
+            finally:
+                if display is not None:
+                    display.stop()
+            rows = [
+                measure_condition(c.name, c.output, executor=executor, robustness_trials=robustness_trials)
+                for c in conditions
+            ]
     except KeyboardInterrupt:
         typer.echo(
             f"gaitsim: interrupted; finished conditions and the checkpoint are kept — run the same command "
@@ -128,16 +104,23 @@ def batch_cmd(
             err=True,
         )
         raise typer.Exit(130) from None
-    rows = [summary_row(c, res) for c, res in zip(conditions, results, strict=True)]
     table_path = write_condition_table(output / "summary.csv", rows)
     if json_out:
         rows_out = [_json_row(row, c, res) for row, c, res in zip(rows, conditions, results, strict=True)]
         typer.echo(json.dumps(rows_out, indent=2))
     elif not quiet:
-        _print_table(f"{batch.name} ({table_path})", rows, results)
-    fallen = [(c, res) for c, res in zip(conditions, results, strict=True) if res.fell]
-    for c, res in fallen:
-        typer.echo(f"gaitsim: no walk found: {no_walk_statement(c.scenario, res)} ({c.output})", err=True)
+        print_condition_table(rows, f"{batch.name} ({table_path})")
+    fallen = set(fallen_conditions(rows))
+    for c, res, row in zip(conditions, results, rows, strict=True):
+        if c.name not in fallen:
+            continue
+        why = no_walk_statement(c.scenario, res)
+        if not res.fell:
+            why = (
+                f"{c.name} walks its {c.scenario.task.duration:g} s horizon but falls at "
+                f"{row['walked_s']:.1f} s of a {TABLE_REPLAY_S:g} s replay"
+            )
+        typer.echo(f"gaitsim: no walk found: {why} ({c.output})", err=True)
     if fallen:
         raise typer.Exit(EXIT_NO_WALK)
 

@@ -319,11 +319,12 @@ def sweep_cmd(
     json_out: JsonOption = False,
 ) -> None:
     """Speed sweep as in the paper: optimize each target speed seeded from its neighbour's solution."""
-    from gaitsim.analysis.conditions import measure_condition, write_condition_table
+    from gaitsim.analysis.conditions import TABLE_REPLAY_S, measure_condition, write_condition_table
     from gaitsim.analysis.walk_check import assess_walk
     from gaitsim.optimize.defaults import TARGET_SCENARIO, nearest_walk
     from gaitsim.optimize.sweep import plan_sweep, run_sweep
     from gaitsim.paths import reference_file
+    from gaitsim_cli.condition_table import fallen_conditions, print_condition_table
 
     try:
         values = [float(v) for v in speeds.split(",") if v.strip()]
@@ -367,45 +368,14 @@ def sweep_cmd(
     if json_out:
         typer.echo(json.dumps(rows, indent=2, default=float))
     elif not quiet:
-        _print_condition_table(rows, f"speed sweep ({table_path})")
-    fallen = [row["condition"] for row in rows if row["walked_s"] < 20.0]
+        print_condition_table(rows, f"speed sweep ({table_path})")
+    fallen = fallen_conditions(rows)
     if fallen:
-        typer.echo(f"gaitsim: no walk found: {', '.join(fallen)} fall within 20 s ({table_path})", err=True)
+        typer.echo(
+            f"gaitsim: no walk found: {', '.join(fallen)} fall within {TABLE_REPLAY_S:g} s ({table_path})",
+            err=True,
+        )
         raise typer.Exit(EXIT_NO_WALK)
-
-
-def _print_condition_table(rows: list[dict], title: str) -> None:
-    """The main columns of a condition table (every column is in the CSV)."""
-    from rich.table import Table
-
-    table = Table(title=title)
-    cols = {
-        "condition": ("condition", "{}"),
-        "speed": ("speed m/s", "{:.2f}"),
-        "walked_s": ("walked s", "{:.1f}"),
-        "stance_pct": ("stance %", "{:.1f}"),
-        "stride_length": ("stride m", "{:.2f}"),
-        "cadence": ("cadence", "{:.0f}"),
-        "hip_range": ("hip ROM", "{:.0f}"),
-        "knee_range": ("knee ROM", "{:.0f}"),
-        "ankle_range": ("ankle ROM", "{:.0f}"),
-        "vgrf_peak1": ("vGRF pk1", "{:.2f}"),
-        "vgrf_dip": ("dip", "{:.2f}"),
-        "vgrf_peak2": ("pk2", "{:.2f}"),
-        "survival_push": ("push surv.", "{:.0%}"),
-    }
-    for title_, _ in cols.values():
-        table.add_column(title_)
-    for row in rows:
-        cells = []
-        for key, (_, fmt) in cols.items():
-            v = row.get(key)
-            cell = "-" if v is None or (isinstance(v, float) and v != v) else fmt.format(v)
-            if key == "walked_s" and isinstance(v, float) and v < 20.0:
-                cell = f"[red]fell at {v:.1f}[/red]"  # a fallen walk is flagged, not shown as if fine
-            cells.append(cell)
-        table.add_row(*cells)
-    Console().print(table)
 
 
 def register(app: typer.Typer) -> None:

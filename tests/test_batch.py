@@ -18,6 +18,7 @@ from gaitsim.optimize.job import checkpoint_path, optimize_to_results
 from gaitsim.paths import reference_file
 from gaitsim.results import read_results
 from gaitsim.scenario import Scenario
+from gaitsim.simulation.replay import replay
 from gaitsim_cli.app import app
 
 # tiny rigid runs (~0.3 s a condition); at seed 3 the normal condition walks its 0.5 s, SOL 0.6 falls
@@ -210,23 +211,32 @@ def test_cli_runs_a_batch_writes_its_summary_and_flags_the_fall(tmp_path, smoke_
     batch = tmp_path / "smoke_batch.toml"
     batch.write_text('name = "smoke"\nscenario = "smoke.toml"\nweakness = [{}, {SOL = 0.6}]\n')
     out = tmp_path / "out"
-    args = ["batch", str(batch), "-o", str(out), "--workers", "1"]
+    args = ["batch", str(batch), "-o", str(out), "--workers", "1", "--robustness-trials", "1"]
     r = runner.invoke(app, args, env={"COLUMNS": "200"})
     assert r.exit_code == 4, r.output  # one condition fell: flagged, the other still run
     res = {name: read_results(out / f"{name}.h5") for name in ("free_speed", "free_speed_SOL0.6")}
     assert not res["free_speed"].fell and res["free_speed_SOL0.6"].fell
     fell = f"fell after {res['free_speed_SOL0.6'].duration:.2f} s"
-    assert fell in r.stdout and "free_speed_SOL0.6" in r.stdout  # the table
     assert "[2/2] free_speed_SOL0.6: " + fell in r.stderr
     assert "no walk found: the best candidate of free_speed_SOL0.6 fell" in r.stderr
+    # the table replays every condition 20 s: the smoke walk that lasted its 0.5 s horizon falls too
+    table = {name: replay(out / f"{name}.h5", duration=20.0) for name in res}
+    assert all(t.fell for t in table.values())
+    walked = table["free_speed"].duration
+    expected = f"no walk found: free_speed walks its 0.5 s horizon but falls at {walked:.1f} s of a 20 s"
+    assert expected in r.stderr
+    for name, t in table.items():
+        assert f"fell at {t.duration:.1f}" in r.stdout and name in r.stdout
 
     with open(out / "summary.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert [row["condition"] for row in rows] == list(res)
     assert rows[0]["weakness"] == "none" and "SOL" in rows[1]["weakness"]
     for row in rows:
-        assert float(row["walked_s [s]"]) == pytest.approx(res[row["condition"]].duration, rel=1e-3)
-        assert float(row["reward"]) == pytest.approx(res[row["condition"]].reward["total"], rel=1e-3)
+        t = table[row["condition"]]
+        assert float(row["walked_s [s]"]) == pytest.approx(t.duration, rel=1e-3)
+        assert float(row["reward"]) == pytest.approx(t.reward["total"], rel=1e-3)
+        assert row["survival_push [fraction]"] == ""  # fell undisturbed: not measured
 
     mtimes = [p.stat().st_mtime_ns for p in sorted(out.glob("*.h5"))]
     r = runner.invoke(app, [*args, "--json"])  # again: both finished, read
@@ -234,7 +244,7 @@ def test_cli_runs_a_batch_writes_its_summary_and_flags_the_fall(tmp_path, smoke_
     assert [p.stat().st_mtime_ns for p in sorted(out.glob("*.h5"))] == mtimes
     summary = json.loads(r.stdout)
     assert [(s["condition"], s["fell"], s["walked_s"]) for s in summary] == [
-        (name, x.fell, x.duration) for name, x in res.items()
+        (name, x.fell, table[name].duration) for name, x in res.items()
     ]
 
 

@@ -66,6 +66,8 @@ COLUMNS: dict[str, str] = {
     "survival_excitation_noise": "fraction",
 }
 MUSCLES: tuple[str, ...] = ("SOL", "GAS", "TA")
+#: s: every condition of a table is replayed this long, whatever horizon it was optimized on
+TABLE_REPLAY_S = 20.0
 
 
 def _pooled(cycles: GaitCycles, table: str, key: str) -> np.ndarray:
@@ -157,7 +159,7 @@ def measure_condition(
     solution: str | Path,
     *,
     executor: Executor | None = None,
-    duration: float = 20.0,
+    duration: float = TABLE_REPLAY_S,
     robustness_trials: int = 0,
 ) -> dict[str, float | str]:
     """Replay ``solution`` for ``duration`` s and summarize it; with ``robustness_trials`` > 0 also run the
