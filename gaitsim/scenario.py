@@ -139,6 +139,10 @@ class OptimizerConfig:
     start_horizon: float = 0.0
     #: stop early after this many generations without a new best reward (0 = run all generations)
     patience: int = 0
+    #: narrower search bounds: parameter name -> normalized lower / upper bound (controller parameters of
+    #: docs/controller.md or initial-state values), inside the table's own bounds; {} = the table's
+    lower: dict[str, float] = field(default_factory=dict)
+    upper: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -238,6 +242,10 @@ def _validate(s: Scenario) -> None:
     for ok, message in checks:
         if not ok:
             raise ConfigError(message)
+    if o.lower or o.upper:
+        from gaitsim.optimize.space import SearchSpace  # validates the names and the bounds
+
+        SearchSpace.for_scenario(s)
     for name, factor in s.model.weakness.items():
         if not 0 < factor <= 1:
             raise ConfigError(f"model.weakness.{name} must be in (0, 1], got {factor}")

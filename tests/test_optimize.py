@@ -163,3 +163,31 @@ def test_horizon_curriculum_doubles_when_the_best_walks_it_and_resumes_exactly(t
     for key in ("best", "mean", "horizon", "best_duration", "sigma"):  # wall times aside
         assert resumed.history[key] == straight.history[key], key
     assert np.array_equal(resumed.best_params, straight.best_params)
+
+
+def test_narrowed_bounds_hold_every_candidate_and_bad_bounds_are_one_line_errors():
+    from gaitsim.errors import ConfigError
+    from gaitsim.optimize.space import SearchSpace
+    from gaitsim.scenario import Scenario
+
+    narrow = {"GAS_2_FG": 1.0, "TA_5_PG": 1.5}
+    s = Scenario().replace(
+        task={"duration": 0.3},
+        optimizer={"popsize": 8, "sigma0": 1.0, "upper": narrow, "lower": {"SOL_1_FG": 0.5}},
+    )
+    space = SearchSpace.for_scenario(s)
+    table = space.control
+    _, candidates = Optimizer(s).ask()  # sigma0 = the whole range: most draws would leave the bounds
+    for c in candidates:
+        for name, hi in narrow.items():
+            assert c.params[table.index(name)] <= hi
+        assert c.params[table.index("SOL_1_FG")] >= 0.5
+    _, wide = Optimizer(s.replace(optimizer={"upper": {}, "lower": {}})).ask()
+    assert max(c.params[table.index("GAS_2_FG")] for c in wide) > 1.0  # without them: outside
+    for bad in (
+        {"upper": {"GAS_2_FG": 9.0}},
+        {"upper": {"NO_SUCH": 1.0}},
+        {"lower": {"GAS_2_FG": 2.0}, "upper": {"GAS_2_FG": 1.0}},
+    ):
+        with pytest.raises(ConfigError, match="optimizer.lower/upper"):
+            Scenario().replace(optimizer=bad)

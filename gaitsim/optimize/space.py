@@ -7,12 +7,14 @@ parameter vector itself (float64), so a replay uses exactly what was evaluated.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from gaitsim.control import CONTROL_PARAMS
 from gaitsim.control.parameters import controller_params
+from gaitsim.errors import ConfigError
 from gaitsim.params import ParamTable
 from gaitsim.paths import reference_file
 from gaitsim.simulation.initial_state import INIT_STATE_PARAMS
@@ -42,8 +44,19 @@ class SearchSpace:
 
     @classmethod
     def for_scenario(cls, scenario) -> SearchSpace:
-        """The space a scenario searches (its controller options decide the controller table)."""
-        return cls(control=controller_params(stance_bias=scenario.controller.stance_bias))
+        """The space a scenario searches: its controller options decide the controller table, and
+        ``optimizer.lower``/``upper`` narrow named bounds (e.g. to keep a reflex loop gain below 1)."""
+        o = scenario.optimizer
+        control = controller_params(stance_bias=scenario.controller.stance_bias)
+        if not (o.lower or o.upper):
+            return cls(control=control)
+        known = set(control.names) | set(INIT_STATE_PARAMS.names)
+        unknown = sorted((set(o.lower) | set(o.upper)) - known)
+        if unknown:
+            raise ConfigError(f"optimizer.lower/upper: unknown parameter(s) {unknown}")
+        return cls(
+            control=_narrowed(control, o.lower, o.upper), init=_narrowed(INIT_STATE_PARAMS, o.lower, o.upper)
+        )
 
     def fit(self, params: np.ndarray) -> np.ndarray:
         """Controller ``params`` of another table length made to fit this one: extra options' parameters
@@ -71,6 +84,20 @@ class SearchSpace:
     def contains(self, params: np.ndarray, init_state: np.ndarray) -> bool:
         z = self.to_unit(params, init_state)
         return bool(np.all(z >= 0.0) and np.all(z <= 1.0))
+
+
+def _narrowed(table: ParamTable, lower: dict[str, float], upper: dict[str, float]) -> ParamTable:
+    """``table`` with the named bounds replaced, each inside the table's own, lower < upper."""
+    specs = []
+    for spec in table.specs:
+        lo, hi = lower.get(spec.name, spec.lower), upper.get(spec.name, spec.upper)
+        if not spec.lower <= lo < hi <= spec.upper:
+            raise ConfigError(
+                f"optimizer.lower/upper of {spec.name}: [{lo:g}, {hi:g}] must be an interval inside "
+                f"[{spec.lower:g}, {spec.upper:g}]"
+            )
+        specs.append(dataclasses.replace(spec, lower=lo, upper=hi))
+    return ParamTable(specs)
 
 
 def nominal_start(space: SearchSpace | None = None) -> tuple[np.ndarray, np.ndarray]:
