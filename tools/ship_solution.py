@@ -1,15 +1,18 @@
 """Turn an optimization's results file into a small parameters-only solution file for shipping.
 
-    python tools/ship_solution.py runs/free.h5 reference_data/solutions/free_speed.h5
+    python tools/ship_solution.py runs/free.h5 reference_data/solutions/free_speed.h5 [more SRC DST pairs]
 
 Keeps the root attributes (scenario, seed, version, reward, provenance), the solution and the
 optimization history; drops the time series (``gaitsim replay`` brings them back bit for bit).
 The reward stored is that of a fresh replay with the current model, which is what tests compare.
+Writes the scenario beside it (``DST`` with ``.toml``) and records the replay's SHA-256 in
+``tests/data/shipped_replays_sha256.json`` (what the bit-identity test compares against).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import sys
 from pathlib import Path
 
@@ -36,9 +39,27 @@ def main(src: str, dst: str) -> None:
         },
     )
     write_results(dst, shipped)
+    Path(dst).with_suffix(".toml").write_text(res.scenario_toml, encoding="utf-8")
+    _record_hash(Path(dst).name, replay(dst))
     a = assess_walk(again)
     print(f"wrote {dst}: reward {again.reward['total']:.3f}, {a.verdict}, {a.speed:.3f} m/s")
 
 
+def _record_hash(name: str, res) -> None:
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_shipped_solutions import _replay_sha256  # the one definition the test compares with
+
+    table = json.loads(HASHES.read_text())
+    table[name] = _replay_sha256(res)
+    HASHES.write_text(json.dumps(dict(sorted(table.items())), indent=2) + "\n")
+
+
+ROOT = Path(__file__).resolve().parents[1]
+HASHES = ROOT / "tests" / "data" / "shipped_replays_sha256.json"
+
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    args = sys.argv[1:]
+    if not args or len(args) % 2:
+        sys.exit("usage: ship_solution.py SRC DST [SRC DST ...]")
+    for src, dst in zip(args[::2], args[1::2], strict=True):
+        main(src, dst)
