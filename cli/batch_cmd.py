@@ -17,7 +17,13 @@ from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
 from gaitsim.optimize.executors import make_executor
 from gaitsim.results import Results
 from gaitsim_cli.condition_table import fallen_conditions, print_condition_table
-from gaitsim_cli.options import JsonOption, QuietOption, SchedulerOption, WorkersOption
+from gaitsim_cli.options import (
+    JsonOption,
+    QuietOption,
+    RobustnessTrialsOption,
+    SchedulerOption,
+    WorkersOption,
+)
 from gaitsim_cli.simulate_cmd import EXIT_NO_WALK, _ProgressDisplay, no_walk_statement
 
 
@@ -69,9 +75,7 @@ def batch_cmd(
     ],
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
-    robustness_trials: Annotated[
-        int, typer.Option(help="Robustness replays per test for the summary table (0 = skip).")
-    ] = 10,
+    robustness_trials: RobustnessTrialsOption = 10,
     quiet: QuietOption = False,
     json_out: JsonOption = False,
 ) -> None:

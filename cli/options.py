@@ -27,3 +27,6 @@ SchedulerOption = Annotated[
 ]
 QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")]
 JsonOption = Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout (implies --quiet).")]
+RobustnessTrialsOption = Annotated[
+    int, typer.Option(help="Robustness replays per test for the summary table (0 = skip).")
+]

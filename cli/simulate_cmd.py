@@ -33,6 +33,7 @@ from gaitsim_cli.options import (
     JsonOption,
     OutOption,
     QuietOption,
+    RobustnessTrialsOption,
     SchedulerOption,
     SpeedOption,
     WeakOption,
@@ -310,9 +311,7 @@ def sweep_cmd(
     ] = None,
     generations: Annotated[int | None, typer.Option(help="CMA-ES generations per speed.")] = None,
     duration: HorizonOption = None,
-    robustness_trials: Annotated[
-        int, typer.Option(help="Robustness replays per test for the summary table (0 = skip).")
-    ] = 10,
+    robustness_trials: RobustnessTrialsOption = 10,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
     quiet: QuietOption = False,
