@@ -43,11 +43,11 @@ def _f(value: float | str, fmt: str = ".2f") -> str:
 
 
 def _trend(values: list[float]) -> str:
-    """'rises' / 'falls' / 'mixed' across conditions in order."""
+    """'rises' / 'falls' (never the other way, at least once) / 'mixed' across conditions in order."""
     steps = [b - a for a, b in zip(values, values[1:], strict=False)]
-    if all(s > 0 for s in steps):
+    if steps and all(s >= 0 for s in steps) and any(s > 0 for s in steps):
         return "rises"
-    if all(s < 0 for s in steps):
+    if steps and all(s <= 0 for s in steps) and any(s < 0 for s in steps):
         return "falls"
     return "mixed"
 
@@ -65,20 +65,25 @@ def sweep_table(rows: list[dict]) -> str:
             + f" | {_f(r['survival_push'], '.0%')} |"
         )
     walking = [r for r in rows if r["walked_s"] >= 20.0]
+    norms = [condition_figures(normative_cycles(speed_class(r["speed"]))) for r in walking]
     lines.append("")
     lines.append("(in brackets: normal adults, Schwartz 2008 at the class of the achieved speed)")
     lines.append("")
     for key, paper in (
-        ("stance_pct", "paper: toe off 70 → 56 % from 1.1 to 1.8 m/s; adults ≈ 62 → 58 %"),
-        ("vgrf_peak1", "paper and adults: first peak rises with speed"),
-        ("vgrf_dip", "paper and adults: mid-stance minimum falls with speed"),
-        ("hip_range", "paper and adults: hip range grows with speed"),
-        ("ankle_range", "paper and adults: ankle range grows with speed"),
-        ("cadence", "adults: cadence rises with speed"),
+        ("stance_pct", "paper: toe off 70 → 56 % from 1.1 to 1.8 m/s"),
+        ("vgrf_peak1", "paper: the first peak rises with speed"),
+        ("vgrf_dip", "paper: the mid-stance minimum falls with speed"),
+        ("hip_range", "paper: hip range grows with speed"),
+        ("ankle_range", "paper: ankle range grows with speed"),
+        ("cadence", "paper: not reported"),
     ):
         values = [r[key] for r in walking]
+        adult = [n[key] for n in norms]
         span = f"{_f(values[0])} → {_f(values[-1])}" if values else "–"
-        lines.append(f"- {key}: gaitsim {_trend(values)} ({span}); {paper}")
+        adult_span = f"{_f(adult[0])} → {_f(adult[-1])}" if adult else "–"
+        lines.append(
+            f"- {key}: gaitsim {_trend(values)} ({span}); adults {_trend(adult)} ({adult_span}); {paper}"
+        )
     return "\n".join(lines)
 
 
