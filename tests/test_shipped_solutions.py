@@ -106,7 +106,7 @@ def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path
     assert not long.fell and long.duration == pytest.approx(60.0)
 
 
-TARGET = [p for p in SOLUTIONS if read_results(p).target_speed > 0 and not p.name.startswith("weak_")]
+TARGET = [p for p in SOLUTIONS if read_results(p).target_speed > 0]
 
 
 @pytest.mark.parametrize("path", TARGET, ids=lambda p: p.name)
