@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Annotated
 
@@ -16,7 +15,7 @@ from gaitsim.optimize.batch import BatchCondition, load_batch, plan_batch, run_b
 from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
 from gaitsim.optimize.executors import make_executor
 from gaitsim.results import Results
-from gaitsim_cli.condition_table import fallen_conditions, print_condition_table
+from gaitsim_cli.condition_table import fallen_conditions, json_row, print_condition_table
 from gaitsim_cli.options import (
     JsonOption,
     QuietOption,
@@ -60,7 +59,7 @@ class _BatchDisplay:
 
 
 def _json_row(row: dict, c: BatchCondition, res: Results) -> dict:
-    out = {k: None if isinstance(v, float) and not math.isfinite(v) else v for k, v in row.items()}
+    out = json_row(row)
     out.update(fell=res.fell, fall_reason=res.fall_reason, output=str(c.output))
     return out
 

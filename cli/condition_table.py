@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+import math
+
 from rich.console import Console
 from rich.table import Table
 
 from gaitsim.analysis.conditions import TABLE_REPLAY_S
+
+
+def json_row(row: dict) -> dict:
+    """A table row for ``--json``: unmeasured (NaN) cells become null, so the output is strict JSON."""
+    return {k: None if isinstance(v, float) and not math.isfinite(v) else v for k, v in row.items()}
 
 
 def fallen_conditions(rows: list[dict]) -> list[str]:

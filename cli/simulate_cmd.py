@@ -323,7 +323,7 @@ def sweep_cmd(
     from gaitsim.optimize.defaults import TARGET_SCENARIO, nearest_walk
     from gaitsim.optimize.sweep import plan_sweep, run_sweep
     from gaitsim.paths import reference_file
-    from gaitsim_cli.condition_table import fallen_conditions, print_condition_table
+    from gaitsim_cli.condition_table import fallen_conditions, json_row, print_condition_table
 
     try:
         values = [float(v) for v in speeds.split(",") if v.strip()]
@@ -365,7 +365,7 @@ def sweep_cmd(
         ]
     table_path = write_condition_table(output / "summary.csv", rows)
     if json_out:
-        typer.echo(json.dumps(rows, indent=2, default=float))
+        typer.echo(json.dumps([json_row(r) for r in rows], indent=2))
     elif not quiet:
         print_condition_table(rows, f"speed sweep ({table_path})")
     fallen = fallen_conditions(rows)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 
+import pytest
 from typer.testing import CliRunner
 
 from gaitsim.analysis.conditions import COLUMNS
@@ -29,7 +30,7 @@ def test_sweep_writes_one_summary_row_per_speed_and_flags_falls(tmp_path):
     # a 1-generation, 0.5 s search does not walk 20 s: the command says so and fails, table written
     assert r.exit_code == 4, r.output
     assert "gaitsim: no walk found: speed_1.20, speed_1.40 fall within 20 s" in r.stderr
-    rows = json.loads(r.stdout)
+    rows = json.loads(r.stdout, parse_constant=lambda c: pytest.fail(f"not strict JSON: {c}"))
     assert [row["condition"] for row in rows] == ["speed_1.20", "speed_1.40"]
     with (out / "summary.csv").open() as f:
         table = list(csv.DictReader(f))
