@@ -110,6 +110,18 @@ class ObjectiveConfig:
     heel_limit: float = -5.0  #: deg ankle dorsiflexion at foot strike below which a landing is toe-first
     w_heel: float = 0.0  #: per deg^2 of plantarflexion beyond heel_limit at a foot strike, mean per strike
     w_pelvis: float = 0.0  #: per rad^2 of pelvis tilt, time mean (trunk steadiness)
+    #: steps/min: footsteps (strike to strike, either foot) outside this window are charged
+    cadence_min: float = 100.0
+    cadence_max: float = 125.0
+    w_cadence: float = 0.0  #: per unit of the (bounded) footstep-cadence error, time-weighted mean
+    #: deg hip flexion relative to the pelvis (+ flexion): the window a hip may move in without cost
+    hip_min: float = -20.0
+    hip_max: float = 35.0
+    w_hip: float = 0.0  #: per deg^2 of hip flexion outside [hip_min, hip_max], time mean over both hips
+    ankle_max: float = 15.0  #: deg ankle dorsiflexion above which an ankle is charged (SCONE's DofLimit)
+    w_ankle: float = 0.0  #: per deg^2 of dorsiflexion beyond ankle_max, time mean over both ankles
+    toeoff_limit: float = -5.0  #: deg ankle dorsiflexion at toe-off above which a foot left without push-off
+    w_toeoff: float = 0.0  #: per deg^2 of dorsiflexion beyond toeoff_limit at a toe-off, mean per toe-off
 
 
 @dataclass(frozen=True)
@@ -238,6 +250,11 @@ def _validate(s: Scenario) -> None:
         (r.max_step_time >= 0, "reward.max_step_time must be >= 0 s"),
         (s.objective.kind in OBJECTIVE_KINDS, f"objective.kind must be one of {', '.join(OBJECTIVE_KINDS)}"),
         (s.objective.speed_tolerance >= 0, "objective.speed_tolerance must be >= 0 m/s"),
+        (
+            0 < s.objective.cadence_min <= s.objective.cadence_max,
+            "objective.cadence_min must be > 0 and <= objective.cadence_max (steps/min)",
+        ),
+        (s.objective.hip_min <= s.objective.hip_max, "objective.hip_min must be <= objective.hip_max (deg)"),
     ]
     for ok, message in checks:
         if not ok:

@@ -20,7 +20,7 @@ from gaitsim.paths import reference_file
 from gaitsim.results import read_results
 from gaitsim.scenario import scenario_from_toml
 from gaitsim.simulation.energetics import MuscleEnergetics
-from gaitsim.simulation.measures import SPEED_SCALE
+from gaitsim.simulation.measures import CADENCE_SCALE, SPEED_SCALE
 from gaitsim.simulation.rollout import model_for, run_episode
 
 HORIZON = 4.0
@@ -31,7 +31,13 @@ def walk():
     src = read_results(reference_file("solutions", "free_speed_paper.h5"))
     scenario = scenario_from_toml(src.scenario_toml).replace(
         task={"duration": HORIZON},
-        objective={"kind": "measures", "w_heel": 0.3, "w_pelvis": 2.0, "min_speed": 1.2, "grf_limit": 1.0},
+        objective={
+            "kind": "measures",
+            **{"w_heel": 0.3, "w_pelvis": 2.0, "min_speed": 1.2, "grf_limit": 1.0},
+            # limits this slow walk crosses, so that each of these terms is non-trivial
+            **{"w_cadence": 3.0, "cadence_min": 105.0, "w_hip": 0.1, "hip_max": 25.0, "hip_min": -15.0},
+            **{"w_ankle": 0.2, "ankle_max": 5.0, "w_toeoff": 0.4, "toeoff_limit": -15.0},
+        },
     )
     out = run_episode(scenario, src.params, src.init_state, record=True)
     assert not out.fell
@@ -92,6 +98,44 @@ def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
     assert speed > 0  # the 0.77 m/s walk is below the 1.2 m/s minimum
     assert out.terms["speed"] == pytest.approx(speed / HORIZON, rel=1e-9)
     assert out.n_steps == len(strikes) - 1
+
+
+def test_cadence_hip_ankle_toeoff_recomputed(walk):
+    """The human-likeness limits, rebuilt from recorded joint coordinates and loads alone."""
+    scenario, out = walk
+    c, tr = scenario.objective, out.trajectory
+    gm = model_for(scenario)
+    t = tr.time
+    dt = t[1] - t[0]
+    rows = slice(1, None)
+    load = tr.grf[:, :, 1] / gm.body_weight
+    deg = np.degrees(tr.qpos)  # OpenSim coordinates: hip flexion +, ankle dorsiflexion +
+    hip = [deg[rows, COORDINATES.index(f"hip_flexion_{s}")] for s in "rl"]
+    hip_out = sum(float(np.sum(np.maximum(np.maximum(c.hip_min - h, h - c.hip_max), 0.0) ** 2)) for h in hip)
+    assert hip_out > 0
+    assert out.terms["hip"] == pytest.approx(hip_out * dt / HORIZON, rel=1e-9)
+    ankle = [deg[:, COORDINATES.index(f"ankle_angle_{s}")] for s in "rl"]
+    dorsi = sum(float(np.sum(np.maximum(a[rows] - c.ankle_max, 0.0) ** 2)) for a in ankle)
+    assert dorsi > 0
+    assert out.terms["ankle"] == pytest.approx(dorsi * dt / HORIZON, rel=1e-9)
+    # cadence: footsteps between consecutive foot strikes of either foot (the start opens none)
+    strikes = sorted({k for i in range(2) for k in _strikes(t, load[:, i])})
+    cadence = 0.0
+    for k0, k1 in zip(strikes[:-1], strikes[1:], strict=True):
+        step = t[k1] - t[k0]
+        excess = max(c.cadence_min - 60.0 / step, 60.0 / step - c.cadence_max, 0.0)
+        cadence += min(1.0, (excess / CADENCE_SCALE) ** 2) * step
+    assert cadence > 0  # the slow walk steps below 105 steps/min
+    assert out.terms["cadence"] == pytest.approx(cadence / HORIZON, rel=1e-9)
+    # toe-off: a foot's first unloading after each of its strikes; the ankle there
+    late = []
+    for i in range(2):
+        for k in _strikes(t, load[:, i]):
+            off = next((j for j in range(k + 1, len(t)) if load[j, i] <= CONTACT_LOAD), None)
+            if off is not None:
+                late.append(max(ankle[i][off] - c.toeoff_limit, 0.0) ** 2)
+    assert late and max(late) > 0
+    assert out.terms["toeoff"] == pytest.approx(float(np.mean(late)), rel=1e-9)
 
 
 def test_effort_recomputed_from_forward_kinematics(walk):

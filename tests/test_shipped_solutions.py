@@ -66,7 +66,12 @@ def test_every_shipped_solution_replays_its_stored_reward(path):
 BEFORE_RESTRUCTURE = json.loads((Path(__file__).parent / "data" / "shipped_replays_sha256.json").read_text())
 
 
-def _replay_sha256(res) -> str:
+def _replay_sha256(res, reward_keys) -> str:
+    """Time series, events and the reward terms the solution was stored with (``reward_keys``).
+
+    Terms added to an objective later (with weight 0 they change no fitness) are not part of the walk;
+    :func:`test_every_shipped_solution_replays_its_stored_reward` checks the total bit for bit.
+    """
     h = hashlib.sha256()
     tr = res.trajectory
     for name in ("time", "qpos", "qvel", "grf", "excitation", "activation", "force"):
@@ -74,7 +79,7 @@ def _replay_sha256(res) -> str:
     for key in sorted(res.events):
         h.update(key.encode())
         h.update(np.asarray(res.events[key], dtype=np.float64).tobytes())
-    for key in sorted(res.reward):
+    for key in sorted(reward_keys):
         h.update(key.encode())
         h.update(np.float64(res.reward[key]).tobytes())
     return h.hexdigest()
@@ -86,7 +91,8 @@ def test_every_shipped_solution_is_recorded_before_the_restructure():
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
 def test_replay_is_bit_identical_to_before_the_restructure(path):
-    assert _replay_sha256(_replay(path)) == BEFORE_RESTRUCTURE[path.name]
+    stored = read_results(path).reward
+    assert _replay_sha256(_replay(path), stored) == BEFORE_RESTRUCTURE[path.name]
 
 
 def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path):

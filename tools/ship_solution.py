@@ -40,17 +40,17 @@ def main(src: str, dst: str) -> None:
     )
     write_results(dst, shipped)
     Path(dst).with_suffix(".toml").write_text(res.scenario_toml, encoding="utf-8")
-    _record_hash(Path(dst).name, replay(dst))
+    _record_hash(Path(dst).name, replay(dst), read_results(dst).reward)
     a = assess_walk(again)
     print(f"wrote {dst}: reward {again.reward['total']:.3f}, {a.verdict}, {a.speed:.3f} m/s")
 
 
-def _record_hash(name: str, res) -> None:
+def _record_hash(name: str, res, reward_keys) -> None:
     sys.path.insert(0, str(ROOT / "tests"))
     from test_shipped_solutions import _replay_sha256  # the one definition the test compares with
 
     table = json.loads(HASHES.read_text())
-    table[name] = _replay_sha256(res)
+    table[name] = _replay_sha256(res, reward_keys)
     HASHES.write_text(json.dumps(dict(sorted(table.items())), indent=2) + "\n")
 
 

@@ -1,7 +1,7 @@
 """The measure-based objective: a walk's cost as named gait measures, each logged (SCONE's composite measure).
 
     cost = w_fall·fall + w_speed·speed + w_effort·effort + w_knee·knee + w_grf·grf + w_heel·heel
-           + w_pelvis·pelvis
+           + w_pelvis·pelvis + w_cadence·cadence + w_hip·hip + w_ankle·ankle + w_toeoff·toeoff
 
 * ``fall``: fraction of the horizon lost to a fall (0 for a full walk);
 * ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / SPEED_SCALE)²)``, ``e`` the
@@ -16,7 +16,18 @@
 * ``grf``: time mean over both feet of the squared vertical GRF above ``grf_limit`` (BW²);
 * ``heel``: mean over foot strikes of the squared ankle plantarflexion beyond ``heel_limit`` (deg²): a
   toe-first landing is charged;
-* ``pelvis``: time mean of the squared pelvis tilt (rad²).
+* ``pelvis``: time mean of the squared pelvis tilt (rad²);
+* ``cadence``: time-weighted mean over footsteps between two foot strikes (either foot) of
+  ``min(1, (e / CADENCE_SCALE)²)``, ``e`` the footstep's cadence (60 / its duration, steps/min) outside
+  ``[cadence_min, cadence_max]``: the human-like-walk issue's 100–125 steps/min, which the effort measure
+  alone does not give (it chose 92 steps/min and 1.9 m strides at 1.45 m/s);
+* ``hip``: time mean over both hips of the squared hip flexion (deg, relative to the pelvis) outside
+  ``[hip_min, hip_max]`` (deg²): SCONE's DofLimit on the hip, against over-long strides;
+* ``ankle``: time mean over both ankles of the squared dorsiflexion beyond ``ankle_max`` (deg²): against a
+  foot held dorsiflexed by tibialis anterior through stance;
+* ``toeoff``: mean over toe-offs of the squared ankle dorsiflexion beyond ``toeoff_limit`` (deg²) when the
+  foot unloads (its first unloading after a strike): a foot that leaves the ground without plantarflexing
+  has not pushed off.
 
 Time means are taken over the whole horizon, so time not walked (after a fall) counts as zero in them and is
 charged by ``fall`` instead. A foot strike is a foot's load rising above the controller's contact
@@ -37,7 +48,8 @@ from gaitsim.simulation.energetics import MuscleEnergetics
 
 _RAD2DEG = 180.0 / math.pi
 SPEED_SCALE = 0.5  #: m/s of footstep speed error at which the speed measure saturates
-TERMS = ("fall", "speed", "effort", "knee", "grf", "heel", "pelvis")
+CADENCE_SCALE = 20.0  #: steps/min of footstep cadence error at which the cadence measure saturates
+TERMS = ("fall", "speed", "effort", "knee", "grf", "heel", "pelvis", "cadence", "hip", "ankle", "toeoff")
 
 
 class GaitMeasures:
@@ -67,6 +79,12 @@ class GaitMeasures:
         self._knee = self._grf = self._pelvis = 0.0  # integrals (unit^2 * s)
         self._heel_sum = 0.0
         self._strikes = 0
+        self._strike_time = -math.inf  # the last foot strike (either foot); the start is not one
+        self._cadence_sum = 0.0  # sum over footsteps of the bounded squared cadence error * footstep time
+        self._hip = self._ankle = 0.0  # integrals (deg^2 * s)
+        self._toeoff_sum = 0.0
+        self._toeoffs = 0
+        self._stance = [False, False]  # struck and not yet unloaded
         self._survived = 0.0
 
     def update(self, obs: Observation, excitation: np.ndarray, activation: np.ndarray, x: float) -> None:
@@ -83,6 +101,12 @@ class GaitMeasures:
             hyper = cfg.knee_limit - (math.pi - obs.phi_knee[leg]) * _RAD2DEG
             if hyper > 0.0:
                 self._knee += hyper * hyper * dt
+            hip = (math.pi - obs.phi_hip[leg]) * _RAD2DEG  # hip flexion (deg, + flexion)
+            out = max(cfg.hip_min - hip, hip - cfg.hip_max, 0.0)
+            self._hip += out * out * dt
+            dorsi = (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG  # ankle dorsiflexion (deg, + dorsi)
+            if dorsi > cfg.ankle_max:
+                self._ankle += (dorsi - cfg.ankle_max) ** 2 * dt
             load = obs.load[leg]
             over = load - cfg.grf_limit
             if over > 0.0:
@@ -92,6 +116,8 @@ class GaitMeasures:
                 self._strike(leg, obs, t, x)
             if self._contact[leg] and not now:
                 self._unloaded_since[leg] = t
+                if self._stance[leg]:
+                    self._toeoff(leg, obs)
             self._contact[leg] = now
         self._pelvis += obs.theta * obs.theta * dt
 
@@ -101,9 +127,24 @@ class GaitMeasures:
         plantar = cfg.heel_limit - (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG
         self._heel_sum += plantar * plantar if plantar > 0.0 else 0.0
         self._strikes += 1
+        self._stance[leg] = True
+        if t > self._strike_time:  # both feet in one control step: one footstep
+            if math.isfinite(self._strike_time):  # the start does not open a footstep for cadence
+                step_time = t - self._strike_time
+                cadence = 60.0 / step_time
+                excess = max(self.cfg.cadence_min - cadence, cadence - self.cfg.cadence_max, 0.0)
+                self._cadence_sum += min(1.0, (excess / CADENCE_SCALE) ** 2) * step_time
+            self._strike_time = t
         self._charge_speed(t, x)
         self._last_strike = (t, x)
         self.step_times.append(t)
+
+    def _toeoff(self, leg: int, obs: Observation) -> None:
+        self._stance[leg] = False
+        dorsi = (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG
+        late = dorsi - self.cfg.toeoff_limit
+        self._toeoff_sum += late * late if late > 0.0 else 0.0
+        self._toeoffs += 1
 
     def _charge_speed(self, t: float, x: float) -> None:
         """Speed measure of the footstep from the last strike (or the start) to time ``t`` at ``x``."""
@@ -139,6 +180,10 @@ class GaitMeasures:
             "grf": self._grf / T,
             "heel": self._heel_sum / self._strikes if self._strikes else 0.0,
             "pelvis": self._pelvis / T,
+            "cadence": self._cadence_sum / T,
+            "hip": self._hip / T,
+            "ankle": self._ankle / T,
+            "toeoff": self._toeoff_sum / self._toeoffs if self._toeoffs else 0.0,
         }
 
     def weighted(self) -> dict[str, float]:
@@ -152,6 +197,10 @@ class GaitMeasures:
             "grf": c.w_grf,
             "heel": c.w_heel,
             "pelvis": c.w_pelvis,
+            "cadence": c.w_cadence,
+            "hip": c.w_hip,
+            "ankle": c.w_ankle,
+            "toeoff": c.w_toeoff,
         }
         return {k: -w[k] * v for k, v in self.raw().items()}
 
