@@ -118,6 +118,8 @@ class ObjectiveConfig:
     hip_min: float = -20.0
     hip_max: float = 35.0
     w_hip: float = 0.0  #: per deg^2 of hip flexion outside [hip_min, hip_max], time mean over both hips
+    knee_max: float = 75.0  #: deg knee flexion above which a knee is charged (a swing knee folded too far)
+    w_knee_flexion: float = 0.0  #: per deg^2 of knee flexion beyond knee_max, time mean over both knees
     ankle_max: float = 15.0  #: deg ankle dorsiflexion above which an ankle is charged (SCONE's DofLimit)
     w_ankle: float = 0.0  #: per deg^2 of dorsiflexion beyond ankle_max, time mean over both ankles
     toeoff_limit: float = -5.0  #: deg ankle dorsiflexion at toe-off above which a foot left without push-off
@@ -255,6 +257,10 @@ def _validate(s: Scenario) -> None:
             "objective.cadence_min must be > 0 and <= objective.cadence_max (steps/min)",
         ),
         (s.objective.hip_min <= s.objective.hip_max, "objective.hip_min must be <= objective.hip_max (deg)"),
+        (
+            s.objective.knee_limit <= s.objective.knee_max,
+            "objective.knee_limit must be <= objective.knee_max (deg)",
+        ),
     ]
     for ok, message in checks:
         if not ok:

@@ -37,6 +37,7 @@ def walk():
             # limits this slow walk crosses, so that each of these terms is non-trivial
             **{"w_cadence": 3.0, "cadence_min": 105.0, "w_hip": 0.1, "hip_max": 25.0, "hip_min": -15.0},
             **{"w_ankle": 0.2, "ankle_max": 5.0, "w_toeoff": 0.4, "toeoff_limit": -15.0},
+            **{"w_knee_flexion": 0.3, "knee_max": 40.0},
         },
     )
     out = run_episode(scenario, src.params, src.init_state, record=True)
@@ -78,6 +79,11 @@ def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
         float(np.sum(np.maximum(c.knee_limit - angles[f"knee_{s}"][rows], 0.0) ** 2) * dt) for s in "rl"
     )
     assert out.terms["knee"] == pytest.approx(knee / HORIZON, rel=1e-9)
+    folded = sum(
+        float(np.sum(np.maximum(angles[f"knee_{s}"][rows] - c.knee_max, 0.0) ** 2) * dt) for s in "rl"
+    )
+    assert folded > 0
+    assert out.terms["knee_flexion"] == pytest.approx(folded / HORIZON, rel=1e-9)
     grf = float(np.sum(np.maximum(load[rows] - c.grf_limit, 0.0) ** 2) * dt)
     assert grf > 0  # the low grf_limit makes this term non-trivial
     assert out.terms["grf"] == pytest.approx(grf / HORIZON, rel=1e-9)

@@ -1,7 +1,8 @@
 """The measure-based objective: a walk's cost as named gait measures, each logged (SCONE's composite measure).
 
     cost = w_fall·fall + w_speed·speed + w_effort·effort + w_knee·knee + w_grf·grf + w_heel·heel
-           + w_pelvis·pelvis + w_cadence·cadence + w_hip·hip + w_ankle·ankle + w_toeoff·toeoff
+           + w_pelvis·pelvis + w_cadence·cadence + w_hip·hip + w_knee_flexion·knee_flexion + w_ankle·ankle
+           + w_toeoff·toeoff
 
 * ``fall``: fraction of the horizon lost to a fall (0 for a full walk);
 * ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / SPEED_SCALE)²)``, ``e`` the
@@ -23,6 +24,8 @@
   alone does not give (it chose 92 steps/min and 1.9 m strides at 1.45 m/s);
 * ``hip``: time mean over both hips of the squared hip flexion (deg, relative to the pelvis) outside
   ``[hip_min, hip_max]`` (deg²): SCONE's DofLimit on the hip, against over-long strides;
+* ``knee_flexion``: time mean over both knees of the squared knee flexion beyond ``knee_max`` (deg²):
+  against a swing knee folded far past the ~60–65° of adults;
 * ``ankle``: time mean over both ankles of the squared dorsiflexion beyond ``ankle_max`` (deg²): against a
   foot held dorsiflexed by tibialis anterior through stance;
 * ``toeoff``: mean over toe-offs of the squared ankle dorsiflexion beyond ``toeoff_limit`` (deg²) when the
@@ -49,7 +52,7 @@ from gaitsim.simulation.energetics import MuscleEnergetics
 _RAD2DEG = 180.0 / math.pi
 SPEED_SCALE = 0.5  #: m/s of footstep speed error at which the speed measure saturates
 CADENCE_SCALE = 20.0  #: steps/min of footstep cadence error at which the cadence measure saturates
-TERMS = ("fall", "speed", "effort", "knee", "grf", "heel", "pelvis", "cadence", "hip", "ankle", "toeoff")
+TERMS = ("fall", "speed", "effort", "knee", "grf", "heel", "pelvis", "cadence", "hip", "knee_flexion", "ankle", "toeoff")
 
 
 class GaitMeasures:
@@ -81,7 +84,7 @@ class GaitMeasures:
         self._strikes = 0
         self._strike_time = -math.inf  # the last foot strike (either foot); the start is not one
         self._cadence_sum = 0.0  # sum over footsteps of the bounded squared cadence error * footstep time
-        self._hip = self._ankle = 0.0  # integrals (deg^2 * s)
+        self._hip = self._knee_flexion = self._ankle = 0.0  # integrals (deg^2 * s)
         self._toeoff_sum = 0.0
         self._toeoffs = 0
         self._stance = [False, False]  # struck and not yet unloaded
@@ -98,9 +101,11 @@ class GaitMeasures:
         )
         for leg in (0, 1):
             # knee flexion (deg, + flexion) = pi - phi_knee
-            hyper = cfg.knee_limit - (math.pi - obs.phi_knee[leg]) * _RAD2DEG
-            if hyper > 0.0:
-                self._knee += hyper * hyper * dt
+            knee = (math.pi - obs.phi_knee[leg]) * _RAD2DEG  # knee flexion (deg, + flexion)
+            if knee < cfg.knee_limit:
+                self._knee += (cfg.knee_limit - knee) ** 2 * dt
+            elif knee > cfg.knee_max:
+                self._knee_flexion += (knee - cfg.knee_max) ** 2 * dt
             hip = (math.pi - obs.phi_hip[leg]) * _RAD2DEG  # hip flexion (deg, + flexion)
             out = max(cfg.hip_min - hip, hip - cfg.hip_max, 0.0)
             self._hip += out * out * dt
@@ -182,6 +187,7 @@ class GaitMeasures:
             "pelvis": self._pelvis / T,
             "cadence": self._cadence_sum / T,
             "hip": self._hip / T,
+            "knee_flexion": self._knee_flexion / T,
             "ankle": self._ankle / T,
             "toeoff": self._toeoff_sum / self._toeoffs if self._toeoffs else 0.0,
         }
@@ -199,6 +205,7 @@ class GaitMeasures:
             "pelvis": c.w_pelvis,
             "cadence": c.w_cadence,
             "hip": c.w_hip,
+            "knee_flexion": c.w_knee_flexion,
             "ankle": c.w_ankle,
             "toeoff": c.w_toeoff,
         }
