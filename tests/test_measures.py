@@ -65,15 +65,19 @@ def test_weighted_terms_are_the_fitness(walk):
     assert out.weighted["knee"] == pytest.approx(-c.w_knee * out.terms["knee"])
 
 
-def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
+def _recorded(walk):
+    """The objective settings, outcome, time (s), step (s), rows after the initial state, and loads (BW)."""
     scenario, out = walk
-    c, tr = scenario.objective, out.trajectory
-    gm = model_for(scenario)
-    t = tr.time
-    dt = t[1] - t[0]
-    angles = tr.clinical_angles()
-    load = tr.grf[:, :, 1] / gm.body_weight  # (T, 2)
+    tr = out.trajectory
+    load = tr.grf[:, :, 1] / model_for(scenario).body_weight  # (T, 2)
     rows = slice(1, None)  # row 0 is the initial state, before the first control step
+    return scenario.objective, out, tr.time, tr.time[1] - tr.time[0], rows, load
+
+
+def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
+    c, out, t, dt, rows, load = _recorded(walk)
+    tr = out.trajectory
+    angles = tr.clinical_angles()
     assert out.terms["fall"] == 0.0
     knee = sum(
         float(np.sum(np.maximum(c.knee_limit - angles[f"knee_{s}"][rows], 0.0) ** 2) * dt) for s in "rl"
@@ -108,14 +112,8 @@ def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
 
 def test_cadence_hip_ankle_toeoff_recomputed(walk):
     """The human-likeness limits, rebuilt from recorded joint coordinates and loads alone."""
-    scenario, out = walk
-    c, tr = scenario.objective, out.trajectory
-    gm = model_for(scenario)
-    t = tr.time
-    dt = t[1] - t[0]
-    rows = slice(1, None)
-    load = tr.grf[:, :, 1] / gm.body_weight
-    deg = np.degrees(tr.qpos)  # OpenSim coordinates: hip flexion +, ankle dorsiflexion +
+    c, out, t, dt, rows, load = _recorded(walk)
+    deg = np.degrees(out.trajectory.qpos)  # OpenSim coordinates: hip flexion +, ankle dorsiflexion +
     hip = [deg[rows, COORDINATES.index(f"hip_flexion_{s}")] for s in "rl"]
     hip_out = sum(float(np.sum(np.maximum(np.maximum(c.hip_min - h, h - c.hip_max), 0.0) ** 2)) for h in hip)
     assert hip_out > 0
