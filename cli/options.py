@@ -30,3 +30,6 @@ JsonOption = Annotated[bool, typer.Option("--json", help="Print a JSON summary o
 RobustnessTrialsOption = Annotated[
     int, typer.Option(help="Robustness replays per test for the summary table (0 = skip).")
 ]
+SetOption = Annotated[
+    list[str] | None, typer.Option("--set", help="Override any scenario field: SECTION.KEY=VALUE.")
+]

@@ -35,6 +35,7 @@ from gaitsim_cli.options import (
     QuietOption,
     RobustnessTrialsOption,
     SchedulerOption,
+    SetOption,
     SpeedOption,
     WeakOption,
     WorkersOption,
@@ -184,9 +185,7 @@ def simulate(
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
     resume: Annotated[bool, typer.Option(help="Continue the run checkpointed beside OUTPUT.")] = False,
-    set_: Annotated[
-        list[str] | None, typer.Option("--set", help="Override any scenario field: SECTION.KEY=VALUE.")
-    ] = None,
+    set_: SetOption = None,
     quiet: QuietOption = False,
     json_out: JsonOption = False,
 ) -> None:
@@ -311,6 +310,7 @@ def sweep_cmd(
     ] = None,
     generations: Annotated[int | None, typer.Option(help="CMA-ES generations per speed.")] = None,
     duration: HorizonOption = None,
+    set_: SetOption = None,
     robustness_trials: RobustnessTrialsOption = 10,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
@@ -333,7 +333,7 @@ def sweep_cmd(
         raise ConfigError(f"--robustness-trials must be >= 0, got {robustness_trials}")
     solution = solution or nearest_walk(1.45)
     base = load_scenario(scenario_file or reference_file(*TARGET_SCENARIO))
-    base = with_overrides(base, generations=generations, duration=duration)
+    base = with_overrides(base, generations=generations, duration=duration, sets=set_)
     if seed_speed is None:
         seed_speed = assess_walk(replay(solution)).speed
     output.mkdir(parents=True, exist_ok=True)

@@ -102,6 +102,7 @@ class ObjectiveConfig:
     min_speed: float = 1.0
     speed_tolerance: float = 0.05  #: m/s; at a target speed, footstep speeds within +-this are free
     w_speed: float = 500.0  #: per unit of the (bounded) footstep-speed error, time-weighted mean
+    speed_scale: float = 0.5  #: m/s of footstep-speed error at which the speed measure saturates
     w_effort: float = 10.0  #: per J/(kg m): muscle metabolic cost of transport (Umberger 2003/2010)
     knee_limit: float = 0.0  #: deg of knee flexion below which a knee counts as hyperextended
     w_knee: float = 0.1  #: per deg^2 of hyperextension beyond knee_limit, time mean over both knees
@@ -252,6 +253,7 @@ def _validate(s: Scenario) -> None:
         (r.max_step_time >= 0, "reward.max_step_time must be >= 0 s"),
         (s.objective.kind in OBJECTIVE_KINDS, f"objective.kind must be one of {', '.join(OBJECTIVE_KINDS)}"),
         (s.objective.speed_tolerance >= 0, "objective.speed_tolerance must be >= 0 m/s"),
+        (s.objective.speed_scale > 0, "objective.speed_scale must be > 0 m/s"),
         (
             0 < s.objective.cadence_min <= s.objective.cadence_max,
             "objective.cadence_min must be > 0 and <= objective.cadence_max (steps/min)",

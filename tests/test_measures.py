@@ -20,7 +20,7 @@ from gaitsim.paths import reference_file
 from gaitsim.results import read_results
 from gaitsim.scenario import scenario_from_toml
 from gaitsim.simulation.energetics import MuscleEnergetics
-from gaitsim.simulation.measures import CADENCE_SCALE, SPEED_SCALE
+from gaitsim.simulation.measures import CADENCE_SCALE
 from gaitsim.simulation.rollout import model_for, run_episode
 
 HORIZON = 4.0
@@ -33,7 +33,7 @@ def walk():
         task={"duration": HORIZON},
         objective={
             "kind": "measures",
-            **{"w_heel": 0.3, "w_pelvis": 2.0, "min_speed": 1.2, "grf_limit": 1.0},
+            **{"w_heel": 0.3, "w_pelvis": 2.0, "min_speed": 1.2, "grf_limit": 1.0, "speed_scale": 0.8},
             # limits this slow walk crosses, so that each of these terms is non-trivial
             **{"w_cadence": 3.0, "cadence_min": 105.0, "w_hip": 0.1, "hip_max": 25.0, "hip_min": -15.0},
             **{"w_ankle": 0.2, "ankle_max": 5.0, "w_toeoff": 0.4, "toeoff_limit": -15.0},
@@ -104,7 +104,7 @@ def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
         if k1 == k0:  # both feet in one control step: one strike for the speed measure
             continue
         v = (x[k1] - x[k0]) / (t[k1] - t[k0])
-        speed += min(1.0, (max(c.min_speed - v, 0.0) / SPEED_SCALE) ** 2) * (t[k1] - t[k0])
+        speed += min(1.0, (max(c.min_speed - v, 0.0) / c.speed_scale) ** 2) * (t[k1] - t[k0])
     assert speed > 0  # the 0.77 m/s walk is below the 1.2 m/s minimum
     assert out.terms["speed"] == pytest.approx(speed / HORIZON, rel=1e-9)
     assert out.n_steps == len(strikes) - 1

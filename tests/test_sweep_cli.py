@@ -11,7 +11,8 @@ from typer.testing import CliRunner
 from gaitsim.analysis.conditions import COLUMNS
 from gaitsim.optimize.executors import InlineExecutor
 from gaitsim.optimize.job import optimize_to_results
-from gaitsim.scenario import Scenario
+from gaitsim.results import read_results
+from gaitsim.scenario import Scenario, scenario_from_toml
 from gaitsim.simulation.replay import replay
 from gaitsim_cli.app import app
 
@@ -26,6 +27,7 @@ def test_sweep_writes_one_summary_row_per_speed_and_flags_falls(tmp_path):
     optimize_to_results(tiny, seed, executor=InlineExecutor())
     out = tmp_path / "sweep"
     args = ["sweep", str(seed), "--scenario", str(scenario), "--speeds", "1.2,1.4", "--seed-speed", "1.3"]
+    args += ["--set", "objective.speed_scale=0.2"]  # --set reaches every speed's scenario
     r = runner.invoke(app, [*args, "--robustness-trials", "1", "--workers", "1", "--json", "-o", str(out)])
     # a 1-generation, 0.5 s search does not walk 20 s: the command says so and fails, table written
     assert r.exit_code == 4, r.output
@@ -41,3 +43,6 @@ def test_sweep_writes_one_summary_row_per_speed_and_flags_falls(tmp_path):
         assert float(t["target_speed [m/s]"]) == speed
         assert t["survival_push [fraction]"] == ""  # fell undisturbed: no robustness to speak of
     assert list(table[0]) == [f"{k} [{u}]" if u else k for k, u in COLUMNS.items()]
+    for speed in (1.2, 1.4):
+        stored = scenario_from_toml(read_results(out / f"speed_{speed:.2f}.h5").scenario_toml)
+        assert (stored.objective.speed_scale, stored.task.target_speed) == (0.2, speed)

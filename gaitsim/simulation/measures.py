@@ -5,7 +5,7 @@
            + w_toeoff·toeoff
 
 * ``fall``: fraction of the horizon lost to a fall (0 for a full walk);
-* ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / SPEED_SCALE)²)``, ``e`` the
+* ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / speed_scale)²)``, ``e`` the
   footstep's speed outside the window (m/s); the window is ``target ± speed_tolerance``, or
   ``[min_speed, ∞)`` at free speed; a footstep's speed is the pelvis displacement between two foot strikes
   over their interval, and the start and the end of the walk close the first and the last footstep (so a
@@ -50,9 +50,21 @@ from gaitsim.scenario import ObjectiveConfig
 from gaitsim.simulation.energetics import MuscleEnergetics
 
 _RAD2DEG = 180.0 / math.pi
-SPEED_SCALE = 0.5  #: m/s of footstep speed error at which the speed measure saturates
 CADENCE_SCALE = 20.0  #: steps/min of footstep cadence error at which the cadence measure saturates
-TERMS = ("fall", "speed", "effort", "knee", "grf", "heel", "pelvis", "cadence", "hip", "knee_flexion", "ankle", "toeoff")
+TERMS = (
+    "fall",
+    "speed",
+    "effort",
+    "knee",
+    "grf",
+    "heel",
+    "pelvis",
+    "cadence",
+    "hip",
+    "knee_flexion",
+    "ankle",
+    "toeoff",
+)
 
 
 class GaitMeasures:
@@ -162,7 +174,7 @@ class GaitMeasures:
             excess = max(abs(v - self.target_speed) - self.cfg.speed_tolerance, 0.0)
         else:
             excess = max(self.cfg.min_speed - v, 0.0)
-        self._speed_sum += min(1.0, (excess / SPEED_SCALE) ** 2) * step_time
+        self._speed_sum += min(1.0, (excess / self.cfg.speed_scale) ** 2) * step_time
 
     def finish(self, survived: float) -> None:
         self._survived = float(survived)
