@@ -67,6 +67,11 @@ TERMS = (
 )
 
 
+def _dorsiflexion(obs: Observation, leg: int) -> float:
+    """Ankle dorsiflexion (deg, + dorsiflexion) = pi/2 - phi_ankle."""
+    return (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG
+
+
 class GaitMeasures:
     """Accumulates the measures one control step at a time; :meth:`weighted` sums to :meth:`total`."""
 
@@ -94,7 +99,6 @@ class GaitMeasures:
         self._knee = self._grf = self._pelvis = 0.0  # integrals (unit^2 * s)
         self._heel_sum = 0.0
         self._strikes = 0
-        self._strike_time = -math.inf  # the last foot strike (either foot); the start is not one
         self._cadence_sum = 0.0  # sum over footsteps of the bounded squared cadence error * footstep time
         self._hip = self._knee_flexion = self._ankle = 0.0  # integrals (deg^2 * s)
         self._toeoff_sum = 0.0
@@ -112,7 +116,6 @@ class GaitMeasures:
             excitation, activation, obs.muscle_length, obs.muscle_velocity, obs.muscle_force
         )
         for leg in (0, 1):
-            # knee flexion (deg, + flexion) = pi - phi_knee
             knee = (math.pi - obs.phi_knee[leg]) * _RAD2DEG  # knee flexion (deg, + flexion)
             if knee < cfg.knee_limit:
                 self._knee += (cfg.knee_limit - knee) ** 2 * dt
@@ -121,7 +124,7 @@ class GaitMeasures:
             hip = (math.pi - obs.phi_hip[leg]) * _RAD2DEG  # hip flexion (deg, + flexion)
             out = max(cfg.hip_min - hip, hip - cfg.hip_max, 0.0)
             self._hip += out * out * dt
-            dorsi = (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG  # ankle dorsiflexion (deg, + dorsi)
+            dorsi = _dorsiflexion(obs, leg)
             if dorsi > cfg.ankle_max:
                 self._ankle += (dorsi - cfg.ankle_max) ** 2 * dt
             load = obs.load[leg]
@@ -140,26 +143,24 @@ class GaitMeasures:
 
     def _strike(self, leg: int, obs: Observation, t: float, x: float) -> None:
         cfg = self.cfg
-        # ankle dorsiflexion (deg, + dorsi) = pi/2 - phi_ankle
-        plantar = cfg.heel_limit - (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG
+        plantar = cfg.heel_limit - _dorsiflexion(obs, leg)
         self._heel_sum += plantar * plantar if plantar > 0.0 else 0.0
         self._strikes += 1
         self._stance[leg] = True
-        if t > self._strike_time:  # both feet in one control step: one footstep
-            if math.isfinite(self._strike_time):  # the start does not open a footstep for cadence
-                step_time = t - self._strike_time
-                cadence = 60.0 / step_time
-                excess = max(self.cfg.cadence_min - cadence, cadence - self.cfg.cadence_max, 0.0)
-                self._cadence_sum += min(1.0, (excess / CADENCE_SCALE) ** 2) * step_time
-            self._strike_time = t
+        # a footstep for cadence runs from the previous strike (the start opens none); both feet in one
+        # control step are one footstep
+        if self.step_times and t > self.step_times[-1]:
+            step_time = t - self.step_times[-1]
+            cadence = 60.0 / step_time
+            excess = max(self.cfg.cadence_min - cadence, cadence - self.cfg.cadence_max, 0.0)
+            self._cadence_sum += min(1.0, (excess / CADENCE_SCALE) ** 2) * step_time
         self._charge_speed(t, x)
         self._last_strike = (t, x)
         self.step_times.append(t)
 
     def _toeoff(self, leg: int, obs: Observation) -> None:
         self._stance[leg] = False
-        dorsi = (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG
-        late = dorsi - self.cfg.toeoff_limit
+        late = _dorsiflexion(obs, leg) - self.cfg.toeoff_limit
         self._toeoff_sum += late * late if late > 0.0 else 0.0
         self._toeoffs += 1
 
