@@ -125,6 +125,12 @@ class ObjectiveConfig:
     w_ankle: float = 0.0  #: per deg^2 of dorsiflexion beyond ankle_max, time mean over both ankles
     toeoff_limit: float = -5.0  #: deg ankle dorsiflexion at toe-off above which a foot left without push-off
     w_toeoff: float = 0.0  #: per deg^2 of dorsiflexion beyond toeoff_limit at a toe-off, mean per toe-off
+    #: BW: a stance whose late-stance (second half) vertical GRF peak stays below this has not pushed off
+    pushoff_grf: float = 1.05
+    w_pushoff: float = 0.0  #: per BW^2 of late-stance vGRF peak short of pushoff_grf, mean per stance
+    #: deg knee flexion: a stance knee that never straightens below this is a crouch (adults: ~5 deg)
+    crouch_limit: float = 15.0
+    w_crouch: float = 0.0  #: per deg^2 of the stance's least knee flexion above crouch_limit, mean per stance
 
 
 @dataclass(frozen=True)
@@ -258,6 +264,7 @@ def _validate(s: Scenario) -> None:
             0 < s.objective.cadence_min <= s.objective.cadence_max,
             "objective.cadence_min must be > 0 and <= objective.cadence_max (steps/min)",
         ),
+        (s.objective.pushoff_grf >= 0, "objective.pushoff_grf must be >= 0 BW"),
         (s.objective.hip_min <= s.objective.hip_max, "objective.hip_min must be <= objective.hip_max (deg)"),
         (
             s.objective.knee_limit <= s.objective.knee_max,

@@ -38,6 +38,7 @@ def walk():
             **{"w_cadence": 3.0, "cadence_min": 105.0, "w_hip": 0.1, "hip_max": 25.0, "hip_min": -15.0},
             **{"w_ankle": 0.2, "ankle_max": 5.0, "w_toeoff": 0.4, "toeoff_limit": -15.0},
             **{"w_knee_flexion": 0.3, "knee_max": 40.0},
+            **{"w_pushoff": 5.0, "pushoff_grf": 1.05, "w_crouch": 0.02, "crouch_limit": -30.0},
         },
     )
     out = run_episode(scenario, src.params, src.init_state, record=True)
@@ -140,6 +141,25 @@ def test_cadence_hip_ankle_toeoff_recomputed(walk):
                 late.append(max(ankle[i][off] - c.toeoff_limit, 0.0) ** 2)
     assert late and max(late) > 0
     assert out.terms["toeoff"] == pytest.approx(float(np.mean(late)), rel=1e-9)
+
+
+def test_pushoff_and_crouch_recomputed(walk):
+    """Per stance (strike to the last loaded sample), from recorded loads and clinical knee angles alone."""
+    c, out, t, dt, rows, load = _recorded(walk)
+    knee = out.trajectory.clinical_angles()
+    short, crouch = [], []
+    for i, s in enumerate("rl"):
+        for k in _strikes(t, load[:, i]):
+            off = next((j for j in range(k + 1, len(t)) if load[j, i] <= CONTACT_LOAD), None)
+            if off is None:  # the walk ended in this stance
+                continue
+            stance = load[k:off, i]
+            short.append(max(c.pushoff_grf - float(np.max(stance[len(stance) // 2 :])), 0.0) ** 2)
+            crouch.append(max(float(np.min(knee[f"knee_{s}"][k:off])) - c.crouch_limit, 0.0) ** 2)
+    # the paper-reward walk has no push-off hump (late peak < 1.05 BW) and hyperextends its knee (> -30 deg)
+    assert short and max(short) > 0 and max(crouch) > 0
+    assert out.terms["pushoff"] == pytest.approx(float(np.mean(short)), rel=1e-9)
+    assert out.terms["crouch"] == pytest.approx(float(np.mean(crouch)), rel=1e-9)
 
 
 def test_effort_recomputed_from_forward_kinematics(walk):

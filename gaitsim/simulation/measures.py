@@ -2,7 +2,7 @@
 
     cost = w_fall·fall + w_speed·speed + w_effort·effort + w_knee·knee + w_grf·grf + w_heel·heel
            + w_pelvis·pelvis + w_cadence·cadence + w_hip·hip + w_knee_flexion·knee_flexion + w_ankle·ankle
-           + w_toeoff·toeoff
+           + w_toeoff·toeoff + w_pushoff·pushoff + w_crouch·crouch
 
 * ``fall``: fraction of the horizon lost to a fall (0 for a full walk);
 * ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / speed_scale)²)``, ``e`` the
@@ -31,6 +31,11 @@
 * ``toeoff``: mean over toe-offs of the squared ankle dorsiflexion beyond ``toeoff_limit`` (deg²) when the
   foot unloads (its first unloading after a strike): a foot that leaves the ground without plantarflexing
   has not pushed off.
+* ``pushoff``: mean over stances (foot strike to toe-off) of the squared shortfall of the late-stance vertical
+  GRF peak (the foot's highest load in the second half of its stance) below ``pushoff_grf`` (BW²): the
+  second hump of adults' vGRF (1.1–1.2 BW) is the calf's push-off, which the ankle terms above do not ask for;
+* ``crouch``: mean over stances of the squared excess of the stance's least knee flexion over
+  ``crouch_limit`` (deg²): a stance knee that never straightens (run H1: +25°) is a crouch.
 
 Time means are taken over the whole horizon, so time not walked (after a fall) counts as zero in them and is
 charged by ``fall`` instead. A foot strike is a foot's load rising above the controller's contact
@@ -64,6 +69,8 @@ TERMS = (
     "knee_flexion",
     "ankle",
     "toeoff",
+    "pushoff",
+    "crouch",
 )
 
 
@@ -104,6 +111,9 @@ class GaitMeasures:
         self._toeoff_sum = 0.0
         self._toeoffs = 0
         self._stance = [False, False]  # struck and not yet unloaded
+        self._stance_load: list[list[float]] = [[], []]  # the open stance's load samples (BW)
+        self._stance_knee = [math.inf, math.inf]  # the open stance's least knee flexion (deg)
+        self._pushoff_sum = self._crouch_sum = 0.0
         self._survived = 0.0
 
     def update(self, obs: Observation, excitation: np.ndarray, activation: np.ndarray, x: float) -> None:
@@ -139,6 +149,9 @@ class GaitMeasures:
                 if self._stance[leg]:
                     self._toeoff(leg, obs)
             self._contact[leg] = now
+            if self._stance[leg]:  # strike to the last loaded sample before toe-off
+                self._stance_load[leg].append(load)
+                self._stance_knee[leg] = min(self._stance_knee[leg], knee)
         self._pelvis += obs.theta * obs.theta * dt
 
     def _strike(self, leg: int, obs: Observation, t: float, x: float) -> None:
@@ -147,6 +160,8 @@ class GaitMeasures:
         self._heel_sum += plantar * plantar if plantar > 0.0 else 0.0
         self._strikes += 1
         self._stance[leg] = True
+        self._stance_load[leg] = []
+        self._stance_knee[leg] = math.inf
         # a footstep for cadence runs from the previous strike (the start opens none); both feet in one
         # control step are one footstep
         if self.step_times and t > self.step_times[-1]:
@@ -163,6 +178,13 @@ class GaitMeasures:
         late = _dorsiflexion(obs, leg) - self.cfg.toeoff_limit
         self._toeoff_sum += late * late if late > 0.0 else 0.0
         self._toeoffs += 1
+        loads = self._stance_load[leg]
+        if loads:
+            peak2 = max(loads[len(loads) // 2 :])
+            short = self.cfg.pushoff_grf - peak2
+            self._pushoff_sum += short * short if short > 0.0 else 0.0
+            crouch = self._stance_knee[leg] - self.cfg.crouch_limit
+            self._crouch_sum += crouch * crouch if crouch > 0.0 else 0.0
 
     def _charge_speed(self, t: float, x: float) -> None:
         """Speed measure of the footstep from the last strike (or the start) to time ``t`` at ``x``."""
@@ -203,6 +225,8 @@ class GaitMeasures:
             "knee_flexion": self._knee_flexion / T,
             "ankle": self._ankle / T,
             "toeoff": self._toeoff_sum / self._toeoffs if self._toeoffs else 0.0,
+            "pushoff": self._pushoff_sum / self._toeoffs if self._toeoffs else 0.0,
+            "crouch": self._crouch_sum / self._toeoffs if self._toeoffs else 0.0,
         }
 
     def weighted(self) -> dict[str, float]:
@@ -221,6 +245,8 @@ class GaitMeasures:
             "knee_flexion": c.w_knee_flexion,
             "ankle": c.w_ankle,
             "toeoff": c.w_toeoff,
+            "pushoff": c.w_pushoff,
+            "crouch": c.w_crouch,
         }
         return {k: -w[k] * v for k, v in self.raw().items()}
 
