@@ -41,6 +41,8 @@ class ControllerConfig:
     delays: bool = False
     #: stance pre-stimulation of VAS, SOL and GAS, three more searched parameters (docs/controller.md)
     stance_bias: bool = False
+    #: one more searched parameter, TA_5_ST: the fraction of TA's ankle servo acting in stance
+    ta_stance: bool = False
 
 
 @dataclass(frozen=True)

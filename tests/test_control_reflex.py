@@ -393,3 +393,27 @@ def test_stance_bias_adds_its_pre_stimulation_in_stance_only():
     assert others_silent(u0)
     with pytest.raises(ValueError, match="expected shape"):
         ReflexController(p)
+
+
+# ------------------------------------------------------------------------------- ta_stance option
+def test_ta_stance_scales_the_tibialis_servo_in_stance_only():
+    from gaitsim.control.parameters import TA_STANCE_PARAMS, controller_params
+
+    table = controller_params(ta_stance=True)
+    assert table.names[:37] == CONTROL_PARAMS.names and table.names[37:] == TA_STANCE_PARAMS.names
+    both = controller_params(stance_bias=True, ta_stance=True)
+    assert both.names[-1] == "TA_5_ST" and len(both) == 41
+    # phi_ankle = 100 deg (10 deg plantarflexion), ankle_tgt = 80 deg: the servo asks 2 * 20 deg
+    o = obs(load=(1.0, 0.0), phi_ankle=(D(100), D(100)), force={("soleus", R): 0.5})
+    gains = params(TA_5_PG=1.0, SOL_1_FG=1.0, TA_5_G_SOL=1.0)
+    ta_5, inhibition = 2.0 * D(20), 0.5 * 1.2 * 0.5
+    ctrl, u = run(np.concatenate([gains, [0.75]]), o, ta_stance=True)
+    assert ctrl.physical("TA_5_ST") == pytest.approx(0.75)
+    assert excitation(u, "tib_ant", R) == pytest.approx(0.01 + 0.75 * ta_5 - inhibition)  # stance leg
+    assert excitation(u, "tib_ant", L) == pytest.approx(0.01 + ta_5)  # swing leg: the paper's servo
+    # at its nominal 1 the option is the paper's law, bit for bit
+    _, u1 = run(np.concatenate([gains, [1.0]]), o, ta_stance=True)
+    _, u0 = run(gains, o)
+    np.testing.assert_array_equal(u1, u0)
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(gains, ta_stance=True)

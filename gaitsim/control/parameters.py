@@ -118,8 +118,28 @@ STANCE_BIAS_PARAMS = ParamTable(
 """Extra searched parameters of the ``stance_bias`` controller option, appended after the 37."""
 
 
-def controller_params(*, stance_bias: bool = False) -> ParamTable:
-    """The searched controller table of a controller configuration (37, or 40 with ``stance_bias``)."""
-    if not stance_bias:
+TA_STANCE_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name="TA_5_ST",
+            nominal=1.0,
+            lower=0.0,
+            upper=2.0,
+            unit="1",
+            doc="Fraction of tibialis anterior's ankle servo (TA_5_PG) that acts in stance (option "
+            "ta_stance): 1 = the paper's law; < 1 lets the calf push off without TA holding the foot up.",
+        )
+    ]
+)
+"""Extra searched parameter of the ``ta_stance`` controller option, appended after the others."""
+
+
+def controller_params(*, stance_bias: bool = False, ta_stance: bool = False) -> ParamTable:
+    """The searched controller table of a controller configuration: the 37, then ``stance_bias``'s three
+    and ``ta_stance``'s one where those options are on."""
+    if not (stance_bias or ta_stance):
         return CONTROL_PARAMS
-    return ParamTable(CONTROL_PARAMS.specs + STANCE_BIAS_PARAMS.specs)
+    specs = CONTROL_PARAMS.specs
+    specs += STANCE_BIAS_PARAMS.specs if stance_bias else ()
+    specs += TA_STANCE_PARAMS.specs if ta_stance else ()
+    return ParamTable(specs)

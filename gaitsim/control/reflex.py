@@ -97,9 +97,10 @@ class ReflexController:
         delays: bool = False,
         control_dt: float = 0.01,
         stance_bias: bool = False,
+        ta_stance: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
-        table = controller_params(stance_bias=stance_bias)
+        table = controller_params(stance_bias=stance_bias, ta_stance=ta_stance)
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
         if not np.all(np.isfinite(p)):
@@ -113,7 +114,10 @@ class ReflexController:
         n = len(CONTROL_PARAMS)
         self._gains = tuple(physical[:n])
         #: stance pre-stimulation (VAS, SOL, GAS) of the ``stance_bias`` option; zeros without it
-        self._bias = tuple(physical[n:]) if stance_bias else (0.0, 0.0, 0.0)
+        self._bias = tuple(physical[n : n + 3]) if stance_bias else (0.0, 0.0, 0.0)
+        #: fraction of TA's ankle servo acting in stance (``ta_stance`` option); None = the paper's law
+        self._ta_stance = physical[-1] if ta_stance else None
+        self._extra = tuple(physical[n:])
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -129,7 +133,7 @@ class ReflexController:
 
     def physical(self, name: str) -> float:
         """Physical value (rad, or gain) of parameter ``name`` as the controller uses it."""
-        return (self._gains + self._bias)[self._table.index(name)]
+        return (self._gains + self._extra)[self._table.index(name)]
 
     @property
     def phase(self) -> tuple[str, str]:
@@ -312,7 +316,10 @@ class ReflexController:
             gas += self._bias[2] + max(gas_2_fg * sa[i + _F_GAS], 0.0)
             sol_1 = max(sol_1_fg * sa[i + _F_SOL], 0.0)
             sol += self._bias[1] + sol_1
-        ta = base + max(ta_5_pg * (sa[i + _PHI_ANKLE] - ankle_tgt), 0.0)
+        ta_servo = max(ta_5_pg * (sa[i + _PHI_ANKLE] - ankle_tgt), 0.0)
+        if stance and self._ta_stance is not None:
+            ta_servo *= self._ta_stance
+        ta = base + ta_servo
         if stance:
             ta -= max(ta_5_g_sol * sol_1, 0.0)
 

@@ -47,7 +47,9 @@ class SearchSpace:
         """The space a scenario searches: its controller options decide the controller table, and
         ``optimizer.lower``/``upper`` narrow named bounds (e.g. to keep a reflex loop gain below 1)."""
         o = scenario.optimizer
-        control = controller_params(stance_bias=scenario.controller.stance_bias)
+        control = controller_params(
+            stance_bias=scenario.controller.stance_bias, ta_stance=scenario.controller.ta_stance
+        )
         if not (o.lower or o.upper):
             return cls(control=control)
         known = set(control.names) | set(INIT_STATE_PARAMS.names)

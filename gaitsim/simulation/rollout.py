@@ -145,6 +145,7 @@ def run_episode(
         delays=scenario.controller.delays,
         control_dt=ep.control_dt,
         stance_bias=scenario.controller.stance_bias,
+        ta_stance=scenario.controller.ta_stance,
     )
     objective = make_objective(scenario, dt=ep.control_dt, horizon=horizon, gait_model=gm)
     disturb = None
