@@ -191,3 +191,21 @@ def test_narrowed_bounds_hold_every_candidate_and_bad_bounds_are_one_line_errors
     ):
         with pytest.raises(ConfigError, match="optimizer.lower/upper"):
             Scenario().replace(optimizer=bad)
+
+
+def test_fit_carries_controller_values_over_by_name_between_option_tables():
+    """A seed from one controller configuration starts another at its own values, new options at nominal."""
+    from gaitsim.control.parameters import controller_params
+
+    s = Scenario()
+    both = SearchSpace.for_scenario(s.replace(controller={"stance_bias": True, "ta_stance": True}))
+    ta_only = controller_params(ta_stance=True)
+    seed = np.linspace(0.5, 1.5, len(ta_only))  # 37 gains + TA_5_ST, all distinct
+    fitted = dict(zip(both.control.names, both.fit(seed), strict=True))
+    assert fitted["TA_5_ST"] == seed[-1]  # not shifted into the stance-bias slots
+    assert [fitted[n] for n in ta_only.names[:37]] == list(seed[:37])
+    assert fitted["SOL_0_ST"] == 0.1  # the new option's nominal
+    plain = SearchSpace.for_scenario(s)
+    np.testing.assert_array_equal(plain.fit(seed), seed[:37])  # the extra value is dropped
+    with pytest.raises(ValueError, match="match no controller configuration"):
+        plain.fit(seed[:30])

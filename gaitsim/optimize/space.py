@@ -62,12 +62,18 @@ class SearchSpace:
 
     def fit(self, params: np.ndarray) -> np.ndarray:
         """Controller ``params`` of another table length made to fit this one: extra options' parameters
-        take their nominal values (a 37-value solution seeds a run with ``stance_bias``), or are dropped."""
+        take their nominal values (a 37-value solution seeds a run with ``stance_bias``), or are dropped;
+        shared names keep their values whichever options either side has."""
         p = np.asarray(params, dtype=float)
-        n = len(self.control)
-        if p.size >= n:
-            return p[:n].copy()
-        return np.concatenate([p, self.control.nominal[p.size :]])
+        # each combination of controller options has its own table length (37, 38, 40, 41): the source
+        # table follows from the length, and values are carried over by name
+        tables = [controller_params(stance_bias=b, ta_stance=a) for b in (False, True) for a in (False, True)]
+        source = next((t.names for t in tables if len(t) == p.size), None)
+        if source is None:
+            raise ValueError(f"params: {p.size} controller values match no controller configuration")
+        given = dict(zip(source, p, strict=True))
+        names, nominal = self.control.names, self.control.nominal
+        return np.array([given.get(name, nom) for name, nom in zip(names, nominal, strict=True)])
 
     def to_unit(self, params: np.ndarray, init_state: np.ndarray) -> np.ndarray:
         x = np.concatenate([np.asarray(params, float), np.asarray(init_state, float)])
