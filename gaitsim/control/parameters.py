@@ -143,3 +143,14 @@ def controller_params(*, stance_bias: bool = False, ta_stance: bool = False) -> 
     specs += STANCE_BIAS_PARAMS.specs if stance_bias else ()
     specs += TA_STANCE_PARAMS.specs if ta_stance else ()
     return ParamTable(specs)
+
+
+def controller_params_of_size(n_values: int) -> ParamTable:
+    """The controller table that has ``n_values`` parameters: each combination of options has its own
+    length (37, 38, 40, 41), so a stored parameter vector says which configuration it belongs to."""
+    for stance_bias in (False, True):
+        for ta_stance in (False, True):
+            table = controller_params(stance_bias=stance_bias, ta_stance=ta_stance)
+            if len(table) == n_values:
+                return table
+    raise ValueError(f"params: {n_values} controller values match no controller configuration")

@@ -110,14 +110,14 @@ class ReflexController:
         self.params = p.copy()
         self.control_dt = float(control_dt)
         self.delays = bool(delays)
-        physical = [float(v) for v in table.to_physical(p)]
+        self._physical = tuple(float(v) for v in table.to_physical(p))
         n = len(CONTROL_PARAMS)
-        self._gains = tuple(physical[:n])
+        self._gains = self._physical[:n]
         #: stance pre-stimulation (VAS, SOL, GAS) of the ``stance_bias`` option; zeros without it
-        self._bias = tuple(physical[n : n + 3]) if stance_bias else (0.0, 0.0, 0.0)
-        #: fraction of TA's ankle servo acting in stance (``ta_stance`` option); None = the paper's law
-        self._ta_stance = physical[-1] if ta_stance else None
-        self._extra = tuple(physical[n:])
+        self._bias = self._physical[n : n + 3] if stance_bias else (0.0, 0.0, 0.0)
+        #: fraction of TA's ankle servo acting in stance (``ta_stance`` option); 1 = the paper's law, and
+        #: multiplying by 1.0 is exact, so without the option the law is unchanged bit for bit
+        self._ta_stance = self._physical[-1] if ta_stance else 1.0
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -133,7 +133,7 @@ class ReflexController:
 
     def physical(self, name: str) -> float:
         """Physical value (rad, or gain) of parameter ``name`` as the controller uses it."""
-        return (self._gains + self._extra)[self._table.index(name)]
+        return self._physical[self._table.index(name)]
 
     @property
     def phase(self) -> tuple[str, str]:
@@ -317,11 +317,10 @@ class ReflexController:
             sol_1 = max(sol_1_fg * sa[i + _F_SOL], 0.0)
             sol += self._bias[1] + sol_1
         ta_servo = max(ta_5_pg * (sa[i + _PHI_ANKLE] - ankle_tgt), 0.0)
-        if stance and self._ta_stance is not None:
-            ta_servo *= self._ta_stance
-        ta = base + ta_servo
         if stance:
-            ta -= max(ta_5_g_sol * sol_1, 0.0)
+            ta = base + self._ta_stance * ta_servo - max(ta_5_g_sol * sol_1, 0.0)
+        else:
+            ta = base + ta_servo
 
         out += (hfl, glu, ham, rf, vas, bfsh, gas, sol, ta)
 

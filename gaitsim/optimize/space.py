@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitsim.control import CONTROL_PARAMS
-from gaitsim.control.parameters import controller_params
+from gaitsim.control.parameters import controller_params, controller_params_of_size
 from gaitsim.errors import ConfigError
 from gaitsim.params import ParamTable
 from gaitsim.paths import reference_file
@@ -65,13 +65,7 @@ class SearchSpace:
         take their nominal values (a 37-value solution seeds a run with ``stance_bias``), or are dropped;
         shared names keep their values whichever options either side has."""
         p = np.asarray(params, dtype=float)
-        # each combination of controller options has its own table length (37, 38, 40, 41): the source
-        # table follows from the length, and values are carried over by name
-        tables = [controller_params(stance_bias=b, ta_stance=a) for b in (False, True) for a in (False, True)]
-        source = next((t.names for t in tables if len(t) == p.size), None)
-        if source is None:
-            raise ValueError(f"params: {p.size} controller values match no controller configuration")
-        given = dict(zip(source, p, strict=True))
+        given = dict(zip(controller_params_of_size(p.size).names, p, strict=True))
         names, nominal = self.control.names, self.control.nominal
         return np.array([given.get(name, nom) for name, nom in zip(names, nominal, strict=True)])
 

@@ -74,6 +74,11 @@ TERMS = (
 )
 
 
+def _excess_sq(excess: float) -> float:
+    """The square of an excess beyond a limit; 0 where the limit is kept (``excess <= 0``)."""
+    return excess * excess if excess > 0.0 else 0.0
+
+
 def _dorsiflexion(obs: Observation, leg: int) -> float:
     """Ankle dorsiflexion (deg, + dorsiflexion) = pi/2 - phi_ankle."""
     return (0.5 * math.pi - obs.phi_ankle[leg]) * _RAD2DEG
@@ -156,8 +161,7 @@ class GaitMeasures:
 
     def _strike(self, leg: int, obs: Observation, t: float, x: float) -> None:
         cfg = self.cfg
-        plantar = cfg.heel_limit - _dorsiflexion(obs, leg)
-        self._heel_sum += plantar * plantar if plantar > 0.0 else 0.0
+        self._heel_sum += _excess_sq(cfg.heel_limit - _dorsiflexion(obs, leg))
         self._strikes += 1
         self._stance[leg] = True
         self._stance_load[leg] = []
@@ -175,16 +179,12 @@ class GaitMeasures:
 
     def _toeoff(self, leg: int, obs: Observation) -> None:
         self._stance[leg] = False
-        late = _dorsiflexion(obs, leg) - self.cfg.toeoff_limit
-        self._toeoff_sum += late * late if late > 0.0 else 0.0
+        self._toeoff_sum += _excess_sq(_dorsiflexion(obs, leg) - self.cfg.toeoff_limit)
         self._toeoffs += 1
         loads = self._stance_load[leg]
         if loads:
-            peak2 = max(loads[len(loads) // 2 :])
-            short = self.cfg.pushoff_grf - peak2
-            self._pushoff_sum += short * short if short > 0.0 else 0.0
-            crouch = self._stance_knee[leg] - self.cfg.crouch_limit
-            self._crouch_sum += crouch * crouch if crouch > 0.0 else 0.0
+            self._pushoff_sum += _excess_sq(self.cfg.pushoff_grf - max(loads[len(loads) // 2 :]))
+            self._crouch_sum += _excess_sq(self._stance_knee[leg] - self.cfg.crouch_limit)
 
     def _charge_speed(self, t: float, x: float) -> None:
         """Speed measure of the footstep from the last strike (or the start) to time ``t`` at ``x``."""
