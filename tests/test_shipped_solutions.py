@@ -96,7 +96,9 @@ def test_replay_is_bit_identical_to_before_the_restructure(path):
 
 
 def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path):
-    """Issue 10's figures of the shipped walk: 1.2-1.5 m/s, stance knee within 5 deg of straight, 60 s."""
+    """Issue 10's figures of the shipped walk: 1.2-1.5 m/s, stance knee within 5 deg of straight, 60 s, and
+    the acceptance's human-likeness rules that it meets (session 12, run H26): joint-angle correlation with
+    Schwartz 2008, calf excitation highest in late stance (push-off), no vGRF peak above 1.6 BW."""
     from gaitsim.analysis import load_cycles
     from gaitsim.analysis.human_likeness import assess_human_likeness
     from gaitsim.results import write_results
@@ -108,6 +110,9 @@ def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path
         assert q.stance_knee_min >= -5.0  # deg, knee flexion +: no hyperextension beyond 5 deg
         assert q.heel_first_pct >= 80.0
         assert 100 <= q.cadence <= 125
+        assert q.r["hip"] >= 0.95 and q.r["knee"] >= 0.92 and q.r["ankle"] >= 0.75
+        assert q.solgas_late_pct >= 80.0
+        assert q.vgrf_max <= 1.6
     long = replay(path, duration=60.0)
     assert not long.fell and long.duration == pytest.approx(60.0)
 
