@@ -66,3 +66,15 @@ def test_a_condition_without_a_walk_says_so_and_fails(tmp_path):
     assert "gaitsim: no walk found:" in r.stderr and "fell after" in r.stderr
     assert "seeded from reference_data/solutions/speed_1.45.h5" in r.stderr
     assert read_results(out).fell  # kept for inspection, marked as a fall
+
+
+def test_the_target_scenario_s_bounds_contain_its_start():
+    """walk_target.toml narrows bounds to keep the push-off family (docs/optimizer.md, session 12); a start
+    outside them would be clipped on the first generation and the continuation would not start from the
+    shipped walk."""
+    from gaitsim.optimize.space import SearchSpace
+
+    s = default_scenario(target_speed=1.45)
+    assert s.optimizer.lower and s.optimizer.upper  # the family's bounds are set
+    start = read_results(reference_file("solutions", "speed_1.45.h5"))
+    assert SearchSpace.for_scenario(s).contains(start.params, start.init_state)
