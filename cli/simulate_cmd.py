@@ -309,6 +309,16 @@ def sweep_cmd(
         ),
     ] = None,
     generations: Annotated[int | None, typer.Option(help="CMA-ES generations per speed.")] = None,
+    max_stages: Annotated[
+        int,
+        typer.Option(
+            help="Stages per speed: a walk further than --tolerance from its target runs another stage "
+            "at the same target from where it ended (speed_<v>_stage<k>.h5), up to this many."
+        ),
+    ] = 3,
+    tolerance: Annotated[
+        float, typer.Option(help="m/s: a speed is reached when its last 10 s are this close to the target.")
+    ] = 0.05,
     duration: HorizonOption = None,
     set_: SetOption = None,
     robustness_trials: RobustnessTrialsOption = 10,
@@ -321,7 +331,7 @@ def sweep_cmd(
     from gaitsim.analysis.conditions import TABLE_REPLAY_S, measure_condition, write_condition_table
     from gaitsim.analysis.walk_check import assess_walk
     from gaitsim.optimize.defaults import TARGET_SCENARIO, nearest_walk
-    from gaitsim.optimize.sweep import plan_sweep, run_sweep
+    from gaitsim.optimize.sweep import achieved_speed, plan_sweep, run_sweep
     from gaitsim.paths import reference_file
     from gaitsim_cli.condition_table import fallen_conditions, json_row, print_condition_table
 
@@ -331,6 +341,8 @@ def sweep_cmd(
         raise ConfigError(f"--speeds must be comma-separated numbers in m/s, got {speeds!r}") from None
     if robustness_trials < 0:
         raise ConfigError(f"--robustness-trials must be >= 0, got {robustness_trials}")
+    if max_stages < 1 or tolerance <= 0:
+        raise ConfigError(f"--max-stages must be >= 1 and --tolerance > 0, got {max_stages}, {tolerance}")
     solution = solution or nearest_walk(1.45)
     base = load_scenario(scenario_file or reference_file(*TARGET_SCENARIO))
     base = with_overrides(base, generations=generations, duration=duration, sets=set_)
@@ -341,27 +353,31 @@ def sweep_cmd(
     console = Console(stderr=True)
     display = None if (quiet or json_out) else _ProgressDisplay(console, base.optimizer.generations)
 
-    def report(step, res) -> None:
+    def report(o) -> None:
         if not (quiet or json_out):
+            res = o.results
             state = f"fell after {res.duration:.1f} s" if res.fell else f"walked {res.duration:.0f} s"
-            console.print(f"{step.speed:.2f} m/s: {state} ({step.output})")
+            reached = f"{achieved_speed(res):.2f} m/s in {o.stages} stage(s)"
+            console.print(f"{o.step.speed:.2f} m/s: {state}, {reached} ({o.output})")
 
     with make_executor(workers=workers, scheduler=scheduler) as executor:  # one for every speed
-        run_sweep(
+        outcomes = run_sweep(
             base,
             steps,
             executor=executor,
+            max_stages=max_stages,
+            tolerance=tolerance,
             on_step=report,
             on_start=display.start if display else None,
             on_generation=display.update if display else None,
         )
         if display:
             display.stop()
-        rows = [
+        rows = [  # each speed by its last stage, named for the speed
             measure_condition(
-                step.output.stem, step.output, executor=executor, robustness_trials=robustness_trials
+                o.step.output.stem, o.output, executor=executor, robustness_trials=robustness_trials
             )
-            for step in sorted(steps, key=lambda st: st.speed)
+            for o in sorted(outcomes, key=lambda o: o.step.speed)
         ]
     table_path = write_condition_table(output / "summary.csv", rows)
     if json_out:

@@ -33,6 +33,14 @@ def window_speed(time: np.ndarray, x: np.ndarray, *, start: float | None = None)
     return float((x[-1] - x[first]) / elapsed) if elapsed > 0 else None
 
 
+def final_speed(time: np.ndarray, x: np.ndarray, end: float, window: float = 10.0) -> float:
+    """The speed a simulated walk settles at (m/s): mean forward speed over the last ``window`` s before
+    ``end`` (its simulated duration, s), the start being a transient; what a target speed is judged by.
+    NaN when the window holds no elapsed time."""
+    speed = window_speed(time, x, start=max(0.0, end - window))
+    return float("nan") if speed is None else speed
+
+
 def fitted_speed(time: np.ndarray, x: np.ndarray, *, min_samples: int = 2) -> float | None:
     """Forward speed (m/s) of a lab trial: |least-squares slope| of ``x`` (T,) m over ``time`` (T,) s.
 

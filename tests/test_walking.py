@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from gaitsim.walking import (
+    final_speed,
     fitted_speed,
     mean_speed,
     stride_lengths,
@@ -36,6 +37,16 @@ def test_window_speed_measures_from_the_first_sample_in_the_window():
     assert window_speed(t, x) == pytest.approx(x[-1] / 10.0)
     assert window_speed(t, x, start=11.0) is None
     assert window_speed(t, x, start=10.0) is None  # one sample: no time elapsed
+
+
+def test_final_speed_is_the_last_10_s_before_the_end_and_nan_without_time():
+    t = np.linspace(0.0, 20.0, 201)
+    x = np.where(t < 10.0, 0.5 * t, 5.0 + 1.4 * (t - 10.0))  # 10 s transient at 0.5, then 1.4 m/s
+    assert final_speed(t, x, 20.0) == pytest.approx(1.4)
+    assert final_speed(t, x, 20.0, window=20.0) == pytest.approx(x[-1] / 20.0)  # the whole walk
+    short = t <= 4.0  # a walk shorter than the window is measured whole
+    assert final_speed(t[short], x[short], 4.0) == pytest.approx(0.5)
+    assert np.isnan(final_speed(t[:1], x[:1], 0.0))
 
 
 def test_fitted_speed_ignores_gaps_and_the_lab_axis_direction():

@@ -17,7 +17,7 @@ from gaitsim.analysis.human_likeness import assess_human_likeness
 from gaitsim.model import COORDINATES
 from gaitsim.results import read_results, write_results
 from gaitsim.simulation.replay import replay
-from gaitsim.walking import window_speed
+from gaitsim.walking import final_speed
 
 
 def row(path: str, tmp: Path) -> str:
@@ -29,8 +29,8 @@ def row(path: str, tmp: Path) -> str:
     walked60 = "60 s" if not r60.fell else f"fell {r60.duration:.1f} s"
     tr = r20.trajectory
     x = tr.qpos[:, COORDINATES.index("pelvis_tx")]
-    speed = window_speed(tr.time, x, start=max(0.0, r20.duration - 10.0))
-    out = f"{Path(path).name}: best gen {best}; {walked}; {walked60}; {speed or float('nan'):.2f} m/s"
+    speed = final_speed(tr.time, x, r20.duration)
+    out = f"{Path(path).name}: best gen {best}; {walked}; {walked60}; {speed:.2f} m/s"
     if r20.fell or r20.duration < 6:
         return out
     h = assess_human_likeness(load_cycles(write_results(tmp / "r.h5", r20)))

@@ -35,7 +35,7 @@ from gaitsim.errors import InputFileError
 from gaitsim.model import COORDINATES
 from gaitsim.model.weakness import weakness_label
 from gaitsim.results import Results, write_results
-from gaitsim.walking import window_speed
+from gaitsim.walking import final_speed
 
 #: Column -> unit, in table order.
 COLUMNS: dict[str, str] = {
@@ -131,13 +131,12 @@ def condition_row(
         raise ValueError("condition_row needs a replayed walk (results with a trajectory)")
     tr = res.trajectory
     x = tr.qpos[:, COORDINATES.index("pelvis_tx")]
-    speed = window_speed(tr.time, x, start=max(0.0, res.duration - 10.0))
     row: dict[str, float | str] = {
         "condition": name,
         "target_speed": res.target_speed,
         "weakness": weakness_label(res.weakness, sep=" ") or "none",
         "walked_s": res.duration,
-        "speed": float("nan") if speed is None else speed,
+        "speed": final_speed(tr.time, x, res.duration),
     }
     with tempfile.TemporaryDirectory() as tmp:
         try:

@@ -4,6 +4,11 @@ Each target speed is optimized with J_vel active, started from the solution of i
 the seed speed (e.g. 1.45 -> 1.27 -> 1.10 and 1.45 -> 1.62 -> 1.80). Every speed is an ordinary
 ``optimize_to_results`` run with its own results file and checkpoint, so an interrupted sweep
 resumes where it stopped and finished speeds are not run again.
+
+A walk that ends a stage short of its target (session 13: the push-off family gains only 0.05-0.1 m/s per
+30-generation stage upward) may run further stages at the same target, each from the last
+(``max_stages``), until its speed over the last 10 s is within ``tolerance``; the next speed starts from
+the last stage. Stage ``k > 1`` of ``speed_1.62.h5`` is ``speed_1.62_stage<k>.h5``.
 """
 
 from __future__ import annotations
@@ -14,9 +19,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gaitsim.errors import ConfigError
+from gaitsim.model import COORDINATES
 from gaitsim.optimize.job import run_or_reuse
 from gaitsim.results import Results
 from gaitsim.scenario import Scenario
+from gaitsim.walking import final_speed
 
 
 @dataclass(frozen=True)
@@ -49,25 +56,60 @@ def plan_sweep(
     return steps
 
 
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What one speed of a sweep ended with: the last stage run is the walk the speed stands for."""
+
+    step: SweepStep
+    output: Path  #: the last stage's results file (``step.output`` unless further stages ran)
+    results: Results
+    stages: int
+
+
+def stage_path(output: Path, stage: int) -> Path:
+    """Stage 1 writes the step's own file; stage ``k`` writes ``<stem>_stage<k>.h5`` beside it."""
+    return output if stage == 1 else output.with_name(f"{output.stem}_stage{stage}{output.suffix}")
+
+
+def achieved_speed(res: Results) -> float:
+    """Mean forward pelvis speed over the last 10 s of a recorded walk (m/s); NaN for a fall or no record."""
+    if res.fell or res.trajectory is None:
+        return float("nan")
+    tr = res.trajectory
+    return final_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], res.duration)
+
+
 def run_sweep(
     base: Scenario,
     steps: Sequence[SweepStep],
     *,
     executor: Executor,
-    on_step: Callable[[SweepStep, Results], None] | None = None,
+    max_stages: int = 1,
+    tolerance: float = 0.05,
+    on_step: Callable[[SweepOutcome], None] | None = None,
     **progress,
-) -> list[Results]:
-    """Optimize each step in order on ``executor`` (one for the whole sweep); a step whose output exists
-    (and has no checkpoint left) is reused."""
-    done: list[Results] = []
+) -> list[SweepOutcome]:
+    """Optimize each step in order on ``executor`` (one for the whole sweep); a stage whose output exists
+    (and has no checkpoint left) is reused. A step runs up to ``max_stages`` stages at its target, each
+    from the last, stopping at the first whose speed is within ``tolerance`` m/s (or that fell)."""
+    if max_stages < 1:
+        raise ConfigError(f"max_stages must be >= 1, got {max_stages}")
+    last_stage: dict[Path, Path] = {}  # a step's planned output -> its last stage (the next step's start)
+    done: list[SweepOutcome] = []
     for step in steps:
-        scenario = base.replace(
-            name=f"speed_{step.speed:.2f}",
-            task={"target_speed": step.speed},
-            optimizer={"start": str(step.start)},
-        )
-        res = run_or_reuse(scenario, step.output, executor=executor, **progress)
-        done.append(res)
+        start = last_stage.get(step.start, step.start)
+        for stage in range(1, max_stages + 1):
+            out = stage_path(step.output, stage)
+            name = f"speed_{step.speed:.2f}" + (f"_stage{stage}" if stage > 1 else "")
+            scenario = base.replace(
+                name=name, task={"target_speed": step.speed}, optimizer={"start": str(start)}
+            )
+            res = run_or_reuse(scenario, out, executor=executor, **progress)
+            start = out
+            if res.fell or abs(achieved_speed(res) - step.speed) <= tolerance:
+                break
+        last_stage[step.output] = out
+        done.append(SweepOutcome(step, out, res, stage))
         if on_step is not None:
-            on_step(step, res)
+            on_step(done[-1])
     return done
