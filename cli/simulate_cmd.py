@@ -357,7 +357,7 @@ def sweep_cmd(
         if not (quiet or json_out):
             res = o.results
             state = f"fell after {res.duration:.1f} s" if res.fell else f"walked {res.duration:.0f} s"
-            reached = f"{achieved_speed(res):.2f} m/s in {o.stages} stage(s)"
+            reached = f"{achieved_speed(res, o.output):.2f} m/s in {o.stages} stage(s)"
             console.print(f"{o.step.speed:.2f} m/s: {state}, {reached} ({o.output})")
 
     with make_executor(workers=workers, scheduler=scheduler) as executor:  # one for every speed

@@ -77,3 +77,19 @@ def test_a_speed_short_of_its_target_runs_further_stages_and_the_next_speed_star
     assert executor.calls == 2 * 2 * 4 and [o.output for o in again] == [o.output for o in outcomes]
     # a tolerance every walk meets stops after one stage
     assert [o.stages for o in run_sweep(base, steps, executor=executor, tolerance=10.0)] == [1, 1]
+
+
+def test_a_shipped_parameters_only_walk_at_its_target_is_measured_by_replay_not_run_again(tmp_path):
+    import shutil
+
+    from gaitsim.paths import reference_file
+
+    shipped = reference_file("solutions", "speed_1.45.h5")  # parameters only: walks 1.43 m/s when replayed
+    (tmp_path / "sweep").mkdir()
+    shutil.copy(shipped, tmp_path / "sweep" / "speed_1.45.h5")
+    steps = plan_sweep([1.45], 1.45, shipped, tmp_path / "sweep")
+    executor = CountingExecutor()
+    [o] = run_sweep(Scenario(), steps, executor=executor, max_stages=3, tolerance=0.05)
+    assert executor.calls == 0 and o.stages == 1 and o.results.trajectory is None
+    assert abs(achieved_speed(o.results, o.output) - 1.45) <= 0.05
+    assert np.isnan(achieved_speed(o.results))  # without the file a parameters-only result has no speed

@@ -23,6 +23,7 @@ from gaitsim.model import COORDINATES
 from gaitsim.optimize.job import run_or_reuse
 from gaitsim.results import Results
 from gaitsim.scenario import Scenario
+from gaitsim.simulation.replay import replay
 from gaitsim.walking import final_speed
 
 
@@ -71,10 +72,15 @@ def stage_path(output: Path, stage: int) -> Path:
     return output if stage == 1 else output.with_name(f"{output.stem}_stage{stage}{output.suffix}")
 
 
-def achieved_speed(res: Results) -> float:
-    """Mean forward pelvis speed over the last 10 s of a recorded walk (m/s); NaN for a fall or no record."""
-    if res.fell or res.trajectory is None:
+def achieved_speed(res: Results, path: Path | None = None) -> float:
+    """Mean forward pelvis speed over the last 10 s of a walk (m/s); NaN for a fall. A parameters-only
+    file (a shipped walk reused as a stage) is replayed from ``path`` to be measured."""
+    if res.fell:
         return float("nan")
+    if res.trajectory is None:
+        if path is None:
+            return float("nan")
+        res = replay(path)
     tr = res.trajectory
     return final_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], res.duration)
 
@@ -106,7 +112,7 @@ def run_sweep(
             )
             res = run_or_reuse(scenario, out, executor=executor, **progress)
             start = out
-            if res.fell or abs(achieved_speed(res) - step.speed) <= tolerance:
+            if res.fell or abs(achieved_speed(res, out) - step.speed) <= tolerance:
                 break
         last_stage[step.output] = out
         done.append(SweepOutcome(step, out, res, stage))
