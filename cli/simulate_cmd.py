@@ -331,7 +331,7 @@ def sweep_cmd(
     from gaitsim.analysis.conditions import TABLE_REPLAY_S, measure_condition, write_condition_table
     from gaitsim.analysis.walk_check import assess_walk
     from gaitsim.optimize.defaults import TARGET_SCENARIO, nearest_walk
-    from gaitsim.optimize.sweep import achieved_speed, plan_sweep, run_sweep
+    from gaitsim.optimize.sweep import SweepOutcome, plan_sweep, run_sweep
     from gaitsim.paths import reference_file
     from gaitsim_cli.condition_table import fallen_conditions, json_row, print_condition_table
 
@@ -341,8 +341,6 @@ def sweep_cmd(
         raise ConfigError(f"--speeds must be comma-separated numbers in m/s, got {speeds!r}") from None
     if robustness_trials < 0:
         raise ConfigError(f"--robustness-trials must be >= 0, got {robustness_trials}")
-    if max_stages < 1 or tolerance <= 0:
-        raise ConfigError(f"--max-stages must be >= 1 and --tolerance > 0, got {max_stages}, {tolerance}")
     solution = solution or nearest_walk(1.45)
     base = load_scenario(scenario_file or reference_file(*TARGET_SCENARIO))
     base = with_overrides(base, generations=generations, duration=duration, sets=set_)
@@ -353,11 +351,11 @@ def sweep_cmd(
     console = Console(stderr=True)
     display = None if (quiet or json_out) else _ProgressDisplay(console, base.optimizer.generations)
 
-    def report(o) -> None:
+    def report(o: SweepOutcome) -> None:
         if not (quiet or json_out):
             res = o.results
             state = f"fell after {res.duration:.1f} s" if res.fell else f"walked {res.duration:.0f} s"
-            reached = f"{achieved_speed(res, o.output):.2f} m/s in {o.stages} stage(s)"
+            reached = f"{o.speed:.2f} m/s in {o.stages} stage(s)"
             console.print(f"{o.step.speed:.2f} m/s: {state}, {reached} ({o.output})")
 
     with make_executor(workers=workers, scheduler=scheduler) as executor:  # one for every speed

@@ -68,6 +68,7 @@ def test_a_speed_short_of_its_target_runs_further_stages_and_the_next_speed_star
         assert o.output == stage_path(o.step.output, 2)
         assert o.output.name == f"speed_{o.step.speed:.2f}_stage2.h5"
         assert abs(achieved_speed(o.results) - o.step.speed) > 0.01
+        assert o.speed == achieved_speed(o.results)  # the outcome carries the speed it was judged by
         second = read_results(o.output).scenario_toml
         assert f'start = "{o.step.output}"' in second  # stage 2 starts where stage 1 ended ...
         assert f"target_speed = {o.step.speed}" in second

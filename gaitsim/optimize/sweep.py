@@ -65,6 +65,7 @@ class SweepOutcome:
     output: Path  #: the last stage's results file (``step.output`` unless further stages ran)
     results: Results
     stages: int
+    speed: float  #: m/s over the last 10 s of the last stage (NaN for a fall), measured once
 
 
 def stage_path(output: Path, stage: int) -> Path:
@@ -98,8 +99,8 @@ def run_sweep(
     """Optimize each step in order on ``executor`` (one for the whole sweep); a stage whose output exists
     (and has no checkpoint left) is reused. A step runs up to ``max_stages`` stages at its target, each
     from the last, stopping at the first whose speed is within ``tolerance`` m/s (or that fell)."""
-    if max_stages < 1:
-        raise ConfigError(f"max_stages must be >= 1, got {max_stages}")
+    if max_stages < 1 or tolerance <= 0:
+        raise ConfigError(f"--max-stages must be >= 1 and --tolerance > 0, got {max_stages}, {tolerance}")
     last_stage: dict[Path, Path] = {}  # a step's planned output -> its last stage (the next step's start)
     done: list[SweepOutcome] = []
     for step in steps:
@@ -112,10 +113,11 @@ def run_sweep(
             )
             res = run_or_reuse(scenario, out, executor=executor, **progress)
             start = out
-            if res.fell or abs(achieved_speed(res, out) - step.speed) <= tolerance:
+            speed = achieved_speed(res, out)
+            if res.fell or abs(speed - step.speed) <= tolerance:
                 break
         last_stage[step.output] = out
-        done.append(SweepOutcome(step, out, res, stage))
+        done.append(SweepOutcome(step, out, res, stage, speed))
         if on_step is not None:
             on_step(done[-1])
     return done
