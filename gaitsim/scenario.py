@@ -162,6 +162,13 @@ class OptimizerConfig:
     start_horizon: float = 0.0
     #: stop early after this many generations without a new best reward (0 = run all generations)
     patience: int = 0
+    #: > 0: after the last generation, the best candidates of the last `selection_pool` generations, the
+    #: best ever and CMA-ES's distribution mean each walk this many fresh trials (the first unperturbed,
+    #: the others disturbed as the perturbed evaluations are) and the one with the highest mean reward is
+    #: the result. The best single sample of a noisy fitness is its luckiest, not its most robust (the
+    #: winner's curse; pycma names the mean its best estimate). 0 = the best sample, as before
+    selection_trials: int = 0
+    selection_pool: int = 8
     #: narrower search bounds: parameter name -> normalized lower / upper bound (controller parameters of
     #: docs/controller.md or initial-state values), inside the table's own bounds; {} = the table's
     lower: dict[str, float] = field(default_factory=dict)
@@ -256,6 +263,8 @@ def _validate(s: Scenario) -> None:
         (o.evaluations >= 1, "optimizer.evaluations must be >= 1"),
         (o.perturbation >= 0, "optimizer.perturbation must be >= 0"),
         (o.patience >= 0, "optimizer.patience must be >= 0"),
+        (o.selection_trials >= 0, "optimizer.selection_trials must be >= 0 (0 = no selection)"),
+        (o.selection_pool >= 1, "optimizer.selection_pool must be >= 1 generation"),
         (o.start_horizon >= 0, "optimizer.start_horizon must be >= 0 s (0 = no curriculum)"),
         (r.min_step_length >= 0, "reward.min_step_length must be >= 0 m"),
         (r.max_step_time >= 0, "reward.max_step_time must be >= 0 s"),

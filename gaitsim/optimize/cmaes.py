@@ -54,6 +54,16 @@ class GenerationSummary:
     horizon: float  #: s each candidate of this generation walked at most
 
 
+@dataclass(frozen=True)
+class GenerationBest:
+    """One generation's best candidate (kept for the final robust selection)."""
+
+    generation: int  #: 1-based
+    reward: float
+    params: np.ndarray  #: (37,)
+    init: np.ndarray  #: (12,)
+
+
 @dataclass
 class OptimizationState:
     """Everything a checkpoint holds."""
@@ -70,6 +80,10 @@ class OptimizationState:
     wall_seconds: float = 0.0
     #: s, the evaluation horizon now (the horizon curriculum); 0 = the scenario's task.duration
     horizon: float = 0.0
+    #: each generation's best, oldest first (checkpoints from before it lack them)
+    generation_bests: list[GenerationBest] = field(default_factory=list)
+    #: the final robust selection once made (:mod:`gaitsim.optimize.selection`), else None
+    selection: object | None = None
 
 
 _HISTORY_KEYS = ("best", "mean", "best_ever", "best_speed", "best_duration", "sigma", "seconds", "horizon")
@@ -166,6 +180,12 @@ class Optimizer:
         st.generation += 1
         st.wall_seconds += seconds
         i = int(np.argmax(rewards))
+        if not hasattr(st, "generation_bests"):  # a checkpoint from before they were kept
+            st.generation_bests = []
+        best = cands[i]
+        st.generation_bests.append(
+            GenerationBest(st.generation, float(rewards[i]), best.params.copy(), best.init_state.copy())
+        )
         if rewards[i] > st.best_reward:
             st.best_reward = float(rewards[i])
             st.best_params = cands[i].params.copy()

@@ -56,18 +56,21 @@ class Evaluation:
         return mean_speed(self.distance, self.duration)
 
 
-def generation_trials(scenario: Scenario, generation: int, span: np.ndarray) -> tuple[Trial, ...]:
+def generation_trials(
+    scenario: Scenario, generation: int, span: np.ndarray, count: int | None = None
+) -> tuple[Trial, ...]:
     """The walks every candidate of ``generation`` is scored over (common random numbers).
 
     Trial 0 is unperturbed; each further trial starts from an initial state offset by up to
     ``perturbation`` of each value's range ``span`` (12,) and, where configured, has excitation noise and
     one push of ``push_force`` N (random sign) at a random time in the middle of the horizon.
+    ``count`` trials in all (default ``optimizer.evaluations``).
     """
     o = scenario.optimizer
     trials = [Trial(np.zeros(span.size))]
     rng = np.random.default_rng([o.seed, generation, 7919])
     horizon = scenario.task.duration
-    for _ in range(1, o.evaluations):
+    for _ in range(1, o.evaluations if count is None else count):
         offset = o.perturbation * span * rng.uniform(-1, 1, size=span.size)
         pushes: tuple[Push, ...] = ()
         if o.push_force > 0.0:

@@ -17,6 +17,7 @@ import gaitsim
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
 from gaitsim.optimize.defaults import resolve_start
+from gaitsim.optimize.selection import Selection, select_robust
 from gaitsim.optimize.space import SearchSpace, nominal_start
 from gaitsim.results import Results, read_results, write_results
 from gaitsim.scenario import Scenario
@@ -76,6 +77,9 @@ def optimize_to_results(
     if on_start is not None:
         on_start(opt)
     state = optimize(opt, executor, checkpoint=ckpt, on_generation=on_generation)
+    if scenario.optimizer.selection_trials > 0 and getattr(state, "selection", None) is None:
+        state.selection = select_robust(opt, executor)
+        opt.save(ckpt)
     res = best_to_results(scenario, state)
     write_results(out, res)
     return res
@@ -104,7 +108,11 @@ def best_to_results(scenario: Scenario, state: OptimizationState) -> Results:
     """Replay the best solution of an optimization with recording, history attached."""
     if state.best_params is None or state.best_init is None:
         raise ConfigError("the optimization has not evaluated any generation yet")
-    outcome = run_episode(scenario, state.best_params, state.best_init, record=True)
+    params, init = state.best_params, state.best_init
+    selection: Selection | None = getattr(state, "selection", None)
+    if selection is not None:
+        params, init = selection.winner.params, selection.winner.init
+    outcome = run_episode(scenario, params, init, record=True)
     history = {k: np.asarray(v, dtype=float) for k, v in state.history.items()}
     provenance = {
         "kind": "optimization",
@@ -115,10 +123,15 @@ def best_to_results(scenario: Scenario, state: OptimizationState) -> Results:
         "gaitsim_version": gaitsim.__version__,
         "start": scenario.optimizer.start,
     }
+    if selection is not None:  # which candidate ships, and how the pool scored
+        provenance["selected"] = selection.winner.label
+        provenance["selection_trials"] = selection.trials
+        provenance["selection"] = [
+            {"label": m.label, "reward": round(m.reward, 3), "falls": m.falls, "speed": round(m.speed, 4)}
+            for m in selection.pool
+        ]
     seed_file = resolve_start(scenario.optimizer.start)
     if Path(seed_file).is_file():  # the walk it was seeded from, named and fingerprinted
         provenance["seeded_from"] = scenario.optimizer.start
         provenance["seeded_from_sha256"] = hashlib.sha256(Path(seed_file).read_bytes()).hexdigest()
-    return outcome_to_results(
-        scenario, state.best_params, state.best_init, outcome, optimization=history, provenance=provenance
-    )
+    return outcome_to_results(scenario, params, init, outcome, optimization=history, provenance=provenance)

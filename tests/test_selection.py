@@ -1,0 +1,105 @@
+"""The final robust selection: the pool it scores, the winner it ships, recomputed walk by walk."""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from gaitsim.optimize.cmaes import Optimizer, optimize
+from gaitsim.optimize.evaluate import generation_trials
+from gaitsim.optimize.executors import InlineExecutor
+from gaitsim.optimize.job import optimize_to_results
+from gaitsim.optimize.selection import SELECTION_STREAM, select_robust, selection_pool
+from gaitsim.results import read_results
+from gaitsim.scenario import Scenario
+from gaitsim.simulation.rollout import run_episode
+
+SMOKE = Scenario(name="smoke").replace(
+    task={"duration": 1.0},
+    optimizer={
+        "popsize": 6,
+        "generations": 4,
+        "seed": 5,
+        "selection_trials": 3,
+        "selection_pool": 2,
+        "excitation_noise": 0.05,
+        "push_force": 100.0,
+    },
+)
+
+
+@pytest.fixture(scope="module")
+def finished() -> Optimizer:
+    opt = Optimizer(SMOKE)
+    optimize(opt, InlineExecutor())
+    return opt
+
+
+def test_the_pool_is_the_mean_the_best_and_the_last_generations_bests(finished):
+    pool = selection_pool(finished)
+    labels = [label for label, _, _ in pool]
+    assert labels[0] == "mean"
+    assert labels[1] == "best"
+    st = finished.state
+    # the best ever is one of the generation bests: it appears once, as "best"
+    recent = [f"generation {g.generation}" for g in reversed(st.generation_bests[-2:])]
+    best_gen = f"generation {st.best_generation}"
+    assert labels[2:] == [lab for lab in recent if lab != best_gen]
+    # the mean is CMA-ES's distribution mean mapped through the bounds, not any sampled candidate
+    mean_params, _ = finished.space.from_unit(np.clip(finished.es.mean, 0, 1))
+    assert np.array_equal(pool[0][1], mean_params)
+    assert not any(np.array_equal(pool[0][1], g.params) for g in st.generation_bests)
+
+
+def test_the_winner_has_the_highest_mean_reward_over_the_trials_recomputed_walk_by_walk(finished):
+    sel = select_robust(finished, InlineExecutor())
+    span = finished.space.init.upper - finished.space.init.lower
+    trials = generation_trials(SMOKE, SELECTION_STREAM, span, count=3)
+    assert len(trials) == 3 and trials[0].perturbation is None
+    assert all(t.perturbation is not None and np.any(t.offset != 0) for t in trials[1:])
+    expected = []
+    for m in sel.pool:
+        outs = [run_episode(SMOKE, m.params, m.init + t.offset, perturbation=t.perturbation) for t in trials]
+        expected.append(np.mean([o.reward for o in outs]))
+        assert m.falls == sum(o.fell for o in outs)
+    assert [m.reward for m in sel.pool] == pytest.approx(expected, abs=1e-9)
+    assert sel.chosen == int(np.argmax(expected))
+    # the pool's rewards differ, so the choice means something
+    assert len(set(np.round(expected, 6))) > 1
+
+
+def test_selection_is_the_same_on_threads(finished):
+    inline = select_robust(finished, InlineExecutor())
+    with ThreadPoolExecutor(3) as ex:
+        threaded = select_robust(finished, ex)
+    assert [m.reward for m in threaded.pool] == [m.reward for m in inline.pool]
+    assert threaded.chosen == inline.chosen
+
+
+def test_the_results_file_ships_the_winner_and_names_it(tmp_path):
+    out = tmp_path / "sim.h5"
+    optimize_to_results(SMOKE, out, executor=InlineExecutor())
+    back = read_results(out)
+    prov = back.provenance
+    scores = prov["selection"]
+    winner = max(scores, key=lambda m: m["reward"])
+    assert prov["selected"] == winner["label"]
+    assert prov["selection_trials"] == 3
+    # the shipped walk is the winner's unperturbed walk, replayed
+    again = run_episode(SMOKE, back.params, back.init_state)
+    assert back.reward["total"] == pytest.approx(again.reward, abs=1e-9)
+    # in this smoke run the selection overrules the best sample: a later generation's best wins
+    assert winner["label"] != "best"
+    opt = Optimizer.resume(out.with_name(out.name + ".ckpt"), SMOKE)
+    assert not np.array_equal(back.params, opt.state.best_params)
+    assert opt.state.selection.winner.label == winner["label"]  # kept in the checkpoint
+
+
+def test_no_selection_ships_the_best_sample(tmp_path):
+    out = tmp_path / "sim.h5"
+    optimize_to_results(SMOKE.replace(optimizer={"selection_trials": 0}), out, executor=InlineExecutor())
+    back = read_results(out)
+    assert "selected" not in back.provenance
+    assert back.reward["total"] == pytest.approx(max(back.optimization["best"]), abs=1e-9)
