@@ -26,6 +26,7 @@ SMOKE = Scenario(name="smoke").replace(
     task={"duration": 0.5}, optimizer={"popsize": 4, "generations": 2, "seed": 3}
 )
 TWO = Batch(scenario=SMOKE, weakness=({}, {"SOL": 0.6}))
+SMOKE_W_KNEE = Scenario().objective.w_knee
 
 
 # --- planning ------------------------------------------------------------------------------------------
@@ -120,6 +121,19 @@ def test_files_are_found_beside_the_batch_file(tmp_path, smoke_scenario, monkeyp
     assert c.output == Path("out") / "speed_1.30.h5"
 
 
+def test_a_condition_s_set_applies_to_it_alone_on_top_of_the_batch_s(tmp_path, smoke_scenario):
+    (tmp_path / "b.toml").write_text(
+        'scenario = "smoke.toml"\nweakness = [{}]\n[set]\noptimizer = {evaluations = 2, popsize = 6}\n'
+        "[[condition]]\nweakness = {SOL = 0.6}\n"
+        "set = {optimizer = {evaluations = 3}, objective = {w_knee = 7.0}}\n"
+    )
+    normal, weak = plan_batch(load_batch(tmp_path / "b.toml"), tmp_path / "out")
+    assert (normal.scenario.optimizer.evaluations, normal.scenario.objective.w_knee) == (2, SMOKE_W_KNEE)
+    assert (weak.scenario.optimizer.evaluations, weak.scenario.objective.w_knee) == (3, 7.0)
+    # the batch's [set] still holds where the condition's set is silent; the condition's own values stand
+    assert weak.scenario.optimizer.popsize == 6 and weak.scenario.model.weakness == {"SOL": 0.6}
+
+
 @pytest.mark.parametrize(
     ("text", "problem"),
     [
@@ -135,6 +149,11 @@ def test_files_are_found_beside_the_batch_file(tmp_path, smoke_scenario, monkeyp
         ('scenario = "smoke.toml"\nstart = "missing.h5"', "start solution not found: missing.h5"),
         ('scenario = "smoke.toml"\n[set]\noptimizer = {popsiz = 4}', "[set]: unknown key(s) ['popsiz']"),
         ('scenario = "smoke.toml"\n[[condition]]\nseed = "one"', "[[condition]] 1 seed must be an integer"),
+        (
+            'scenario = "smoke.toml"\n[[condition]]\nweakness = {SOL = 0.5}\n'
+            "set = {optimizer = {evaluatons = 3}}",
+            "[[condition]] 1 set: unknown key(s) ['evaluatons']",
+        ),
         (
             'scenario = "smoke.toml"\n[[condition]]\nweakness = {SOL = 0.5}\nstart = "@nothing"',
             "names none of the conditions",

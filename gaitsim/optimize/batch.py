@@ -15,14 +15,16 @@ A batch file names a base scenario and the conditions to optimize on it::
     [[condition]]                                            # more conditions
     weakness = {SOL = 0.3, GAS = 0.3}
     start = "@SOL0.6_GAS0.6"                                 # from the output of another condition
+    set = {optimizer = {evaluations = 3}}                    # overrides for these conditions only
 
 ``start``, ``speeds``, ``seeds`` and ``weakness`` left out mean the base scenario's value.
 
 The conditions are every speed x weakness x seed, then each ``[[condition]]``: a smaller grid in which each of
 ``weakness``, ``speed``, ``seed`` it gives replaces the batch's list by that one value. ``start = "@REF"``
 seeds a condition from the output of another one, which then runs first: REF is that condition's name, or
-its weakness (``SOL0.6_GAS0.6``, ``none``) at the same speed and seed. Files are found relative to the
-batch file, else to the current directory, else in the shipped data.
+its weakness (``SOL0.6_GAS0.6``, ``none``) at the same speed and seed. A condition's ``set`` applies on top
+of the batch's ``[set]``, to that condition only, so one file records how each condition was run. Files are
+found relative to the batch file, else to the current directory, else in the shipped data.
 
 Each condition is named by :func:`gaitsim.optimize.defaults.condition_name` (``_s<seed>`` appended when the
 batch has several seeds) and is an ordinary :func:`gaitsim.optimize.job.optimize_to_results` run writing
@@ -35,7 +37,7 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -59,7 +61,7 @@ _TOP_KEYS: dict[str, type] = {
     "set": dict,
     "condition": list,
 }
-_CONDITION_KEYS: dict[str, type] = {"weakness": dict, "speed": float, "seed": int, "start": str}
+_CONDITION_KEYS: dict[str, type] = {"weakness": dict, "speed": float, "seed": int, "start": str, "set": dict}
 _KIND = {str: "a string", list: "a list", dict: "a table", float: "a number", int: "an integer"}
 #: a weakness written as in condition names: SOL0.6_GAS0.6, soleus_r0.6
 _LABEL = re.compile(r"(?:_?[A-Za-z][A-Za-z_]*?\d+(?:\.\d+)?)+")
@@ -74,6 +76,8 @@ class ConditionSpec:
     speed: float | None = None  #: m/s; 0 = free speed
     seed: int | None = None
     start: str | None = None  #: a solution file, "random", "nominal" or "@REF" (another condition's output)
+    #: scenario overrides of this condition (section -> values), on top of the batch's ``[set]``
+    overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -168,13 +172,7 @@ def _batch_from_dict(data: dict[str, Any], path: Path) -> Batch:
     base = load_scenario(scenario_file)
     if data.get("start", "").startswith("@"):
         raise ConfigError("start: '@NAME' (another condition's output) belongs in a [[condition]]")
-    overrides = data.get("set", {})
-    for section, values in overrides.items():
-        _checked_value(values, dict, f"[set] {section}")
-    try:
-        base = base.replace(**overrides)
-    except ConfigError as exc:
-        raise ConfigError(f"[set]: {exc.problem}") from None
+    base = _overridden(base, data.get("set", {}), "[set]")
     conditions = []
     for i, entry in enumerate(data.get("condition", []), 1):
         where = f"[[condition]] {i}"
@@ -187,8 +185,10 @@ def _batch_from_dict(data: dict[str, Any], path: Path) -> Batch:
                 speed=None if "speed" not in entry else float(entry["speed"]),
                 seed=entry.get("seed"),
                 start=_start(entry.get("start"), path.parent, where),
+                overrides=entry.get("set", {}),
             )
         )
+        _overridden(base, entry.get("set", {}), f"{where} set")  # a bad value is named here
     return Batch(
         scenario=base,
         name=data.get("name", path.stem),
@@ -203,6 +203,16 @@ def _batch_from_dict(data: dict[str, Any], path: Path) -> Batch:
     )
 
 
+def _overridden(scenario: Scenario, overrides: dict[str, Any], where: str) -> Scenario:
+    """``scenario`` with a ``set`` table (section -> values) applied; problems name ``where``."""
+    for section, values in overrides.items():
+        _checked_value(values, dict, f"{where} {section}")
+    try:
+        return scenario.replace(**overrides)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc.problem}") from None
+
+
 def _specs(batch: Batch) -> list[ConditionSpec]:
     """Every condition of the batch, one value each, in file order."""
     base = batch.scenario
@@ -213,7 +223,7 @@ def _specs(batch: Batch) -> list[ConditionSpec]:
     grid = [ConditionSpec(w, v, s, start) for v in speeds for w in weakness for s in seeds]
     for c in batch.conditions:
         grid += [
-            ConditionSpec(w, v, s, c.start or start)
+            ConditionSpec(w, v, s, c.start or start, c.overrides)
             for v in (speeds if c.speed is None else (c.speed,))
             for w in (weakness if c.weakness is None else (c.weakness,))
             for s in (seeds if c.seed is None else (c.seed,))
@@ -309,7 +319,7 @@ def _plan(batch: Batch, out_dir: Path) -> list[BatchCondition]:
     for spec in specs:
         _check_spec(spec)
         file_start = spec.start if not spec.start.startswith("@") else batch.scenario.optimizer.start
-        scenario = batch.scenario.replace(
+        scenario = batch.scenario.replace(**spec.overrides).replace(
             task={"target_speed": spec.speed},
             model={"weakness": dict(spec.weakness)},
             optimizer={"seed": spec.seed, "start": file_start},
