@@ -89,6 +89,7 @@ def test_a_condition_seeded_from_another_comes_after_it(tmp_path):
 def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
     plan = plan_batch(load_batch(reference_file("batches", "weakness_set.toml")), tmp_path)
     assert [c.name for c in plan] == [
+        "speed_1.45",  # the full-strength control
         "speed_1.45_SOL0.8",
         "speed_1.45_SOL0.6",
         "speed_1.45_GAS0.8",
@@ -97,11 +98,32 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
         "speed_1.45_GAS0.3_SOL0.3",
     ]
     seed = reference_file("solutions", "speed_1.45.h5").resolve()
-    for c in plan[:-1]:
+    for c in plan:
+        assert c.scenario.objective.w_knee == 1.0  # as the shipped files ran (run W6)
+    for c in plan[:6]:
         assert c.scenario.optimizer.start == str(seed)  # absolute: resumable from any directory
     assert plan[-1].after == "speed_1.45_GAS0.6_SOL0.6"
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
+
+
+def test_each_shipped_weakness_file_is_what_the_batch_plans_for_it(tmp_path):
+    """The batch file records how every shipped condition ran (GAS 0.8 excepted: run W5's, documented)."""
+    from gaitsim.model.weakness import resolve_weakness
+    from gaitsim.scenario import load_scenario
+
+    for c in plan_batch(load_batch(reference_file("batches", "weakness_set.toml")), tmp_path):
+        if c.name in ("speed_1.45", "speed_1.45_GAS0.8"):
+            continue
+        planned = c.scenario.to_dict()
+        shipped = load_scenario(reference_file("solutions", f"{c.name}.toml")).to_dict()
+        assert resolve_weakness(planned["model"].pop("weakness")) == resolve_weakness(
+            shipped["model"].pop("weakness")
+        )
+        # the seed file (shipped tomls name it as the machine that ran them did)
+        assert Path(planned["optimizer"].pop("start")).name == Path(shipped["optimizer"].pop("start")).name
+        planned.pop("name"), shipped.pop("name")
+        assert planned == shipped, c.name
 
 
 @pytest.fixture
