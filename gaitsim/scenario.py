@@ -272,6 +272,11 @@ def _validate(s: Scenario) -> None:
         (s.objective.speed_tolerance >= 0, "objective.speed_tolerance must be >= 0 m/s"),
         (s.objective.speed_scale > 0, "objective.speed_scale must be > 0 m/s"),
         (
+            s.objective.kind != "measures" or s.objective.w_speed <= s.objective.w_fall,
+            "objective.w_speed must be <= objective.w_fall (the speed term is bounded at 1 per second so "
+            "that walking off speed never costs more than falling; above w_fall an immediate fall wins)",
+        ),
+        (
             0 < s.objective.cadence_min <= s.objective.cadence_max,
             "objective.cadence_min must be > 0 and <= objective.cadence_max (steps/min)",
         ),

@@ -32,6 +32,11 @@ def test_toml_round_trip_is_exact():
         ("[optimizer]\npopsize = 1.5\n", "optimizer.popsize must be an integer"),
         ("[task]\nduration = -1\n", "task.duration must be > 0"),
         ("[model]\nweakness = { soleus_r = 1.5 }\n", "must be in (0, 1]"),
+        # run W7f: w_speed 3000 over the default w_fall 1000 made falling at once the search's best answer
+        (
+            '[objective]\nkind = "measures"\nw_speed = 3000.0\n',
+            "objective.w_speed must be <= objective.w_fall",
+        ),
         ("task = [\n", "not valid TOML"),
     ],
 )
@@ -42,6 +47,12 @@ def test_bad_scenarios_give_one_line_errors(tmp_path, text, fragment):
         load_scenario(f)
     msg = str(err.value)
     assert fragment in msg and str(f) in msg and "\n" not in msg
+
+
+def test_the_speed_weight_may_reach_the_fall_weight_and_the_paper_reward_ignores_both():
+    ok = Scenario().replace(objective={"kind": "measures", "w_speed": 1000.0, "w_fall": 1000.0})
+    assert ok.objective.w_speed == ok.objective.w_fall
+    assert Scenario().replace(objective={"kind": "paper", "w_speed": 3000.0}).objective.w_speed == 3000.0
 
 
 def test_missing_scenario_file(tmp_path):
