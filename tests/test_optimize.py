@@ -209,3 +209,20 @@ def test_fit_carries_controller_values_over_by_name_between_option_tables():
     np.testing.assert_array_equal(plain.fit(seed), seed[:37])  # the extra value is dropped
     with pytest.raises(ValueError, match="match no controller configuration"):
         plain.fit(seed[:30])
+
+
+def test_a_checkpoint_from_before_newer_fields_resumes_with_their_defaults(tmp_path):
+    import pickle
+
+    ckpt = tmp_path / "old.ckpt"
+    first = Optimizer(SMOKE.replace(optimizer={"generations": 1}))
+    optimize(first, InlineExecutor(), checkpoint=ckpt)
+    payload = pickle.loads(ckpt.read_bytes())
+    for name in ("horizon", "generation_bests", "selection"):  # fields added after version 1 checkpoints
+        del payload["state"].__dict__[name]
+    ckpt.write_bytes(pickle.dumps(payload))
+    resumed = Optimizer.resume(ckpt, SMOKE.replace(optimizer={"generations": 2}))
+    assert resumed.state.generation_bests == [] and resumed.state.selection is None
+    state = optimize(resumed, InlineExecutor())
+    assert [g.generation for g in state.generation_bests] == [2]
+    assert state.horizon == 0.0 and resumed.horizon == SMOKE.task.duration

@@ -14,7 +14,7 @@ import time
 import warnings
 from collections.abc import Callable
 from concurrent.futures import Executor
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 
 import cma
@@ -148,7 +148,7 @@ class Optimizer:
     def horizon(self) -> float:
         """s each candidate walks at most in the next generation."""
         full = self.scenario.task.duration
-        h = getattr(self.state, "horizon", 0.0)  # checkpoints from before the curriculum lack it
+        h = self.state.horizon
         return full if h <= 0 or h >= full else h
 
     def _evaluated_scenario(self) -> Scenario:
@@ -180,8 +180,6 @@ class Optimizer:
         st.generation += 1
         st.wall_seconds += seconds
         i = int(np.argmax(rewards))
-        if not hasattr(st, "generation_bests"):  # a checkpoint from before they were kept
-            st.generation_bests = []
         best = cands[i]
         st.generation_bests.append(
             GenerationBest(st.generation, float(rewards[i]), best.params.copy(), best.init_state.copy())
@@ -257,7 +255,16 @@ class Optimizer:
                 path,
             )
         state.scenario_toml = scenario.to_toml()
+        _fill_missing_fields(state)
         return cls(scenario, state=state)
+
+
+def _fill_missing_fields(state: OptimizationState) -> None:
+    """Give a checkpoint pickled before a field existed that field's default (one place for all of them)."""
+    for f in fields(OptimizationState):
+        if f.name not in vars(state):
+            default = f.default_factory() if f.default_factory is not MISSING else f.default
+            setattr(state, f.name, default)
 
 
 def optimize(

@@ -77,7 +77,7 @@ def optimize_to_results(
     if on_start is not None:
         on_start(opt)
     state = optimize(opt, executor, checkpoint=ckpt, on_generation=on_generation)
-    if scenario.optimizer.selection_trials > 0 and getattr(state, "selection", None) is None:
+    if scenario.optimizer.selection_trials > 0 and state.selection is None:
         state.selection = select_robust(opt, executor)
         opt.save(ckpt)
     res = best_to_results(scenario, state)
@@ -109,7 +109,7 @@ def best_to_results(scenario: Scenario, state: OptimizationState) -> Results:
     if state.best_params is None or state.best_init is None:
         raise ConfigError("the optimization has not evaluated any generation yet")
     params, init = state.best_params, state.best_init
-    selection: Selection | None = getattr(state, "selection", None)
+    selection: Selection | None = state.selection
     if selection is not None:
         params, init = selection.winner.params, selection.winner.init
     outcome = run_episode(scenario, params, init, record=True)

@@ -58,7 +58,7 @@ def selection_pool(optimizer: Optimizer) -> list[tuple[str, np.ndarray, np.ndarr
     pool = [("mean", mean_params, mean_init)]
     if st.best_params is not None and st.best_init is not None:
         pool.append(("best", st.best_params, st.best_init))
-    recent = getattr(st, "generation_bests", [])[-optimizer.scenario.optimizer.selection_pool :]
+    recent = st.generation_bests[-optimizer.scenario.optimizer.selection_pool :]
     for g in reversed(recent):
         if not any(np.array_equal(g.params, p) and np.array_equal(g.init, i) for _, p, i in pool):
             pool.append((f"generation {g.generation}", g.params, g.init))
