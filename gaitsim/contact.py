@@ -80,3 +80,71 @@ def contact_events(
     strikes = np.array([on for on, _ in stance if math.isfinite(on)])
     offs = np.array([off for _, off in stance if math.isfinite(off)])
     return strikes, offs
+
+
+class ContactDebouncer:
+    """One foot's debounced strikes and offs, one sample at a time: :func:`contact_events`'s rules online.
+
+    A foot is loaded from the sample whose load exceeds the threshold to the first one that does not.
+    Unloaded gaps shorter than ``min_swing`` merge into the contact around them; a contact (bounces merged)
+    shorter than ``min_stance`` is a tap and gives no events. A rule is only settled once that time has
+    passed, so :meth:`update` reports an event late, with the time at which it happened: a strike once its
+    contact has lasted ``min_stance``, a foot off once the foot has stayed unloaded ``min_swing``. A foot
+    loaded at the start did not strike then (its foot off is still reported).
+    """
+
+    #: s: sample times are sums of control steps; a gap of exactly min_swing must not hinge on rounding
+    TOLERANCE = 1e-9
+
+    def __init__(self, loaded: bool, *, min_swing: float = MIN_SWING_S, min_stance: float = MIN_STANCE_S):
+        self.min_swing = float(min_swing) - self.TOLERANCE
+        self.min_stance = float(min_stance) - self.TOLERANCE
+        self.in_stance = bool(loaded)  #: a settled contact: struck (or loaded at the start), not yet off
+        self._on: float | None = None  # a contact not yet long enough to be a stance: its first loaded time
+        self._off: float | None = None  # the open unloaded gap's first time (within a contact or a candidate)
+
+    @property
+    def engaged(self) -> bool:
+        """In a stance or in a contact that may become one: samples from here on may belong to a stance."""
+        return self.in_stance or self._on is not None
+
+    @property
+    def candidate_since(self) -> float | None:
+        """When the contact that is not (yet) a stance began; None where there is none."""
+        return self._on
+
+    def update(self, t: float, loaded: bool) -> list[tuple[str, float]]:
+        """The events settled by the sample at time ``t``: ``("strike" | "off", time it happened)``.
+
+        A gap is the time from its first unloaded sample to the next loaded one, a contact's length the
+        time from its first loaded sample to the first unloaded one after it (bounces merged), as in
+        :func:`contact_events` with crossings on the samples.
+        """
+        events: list[tuple[str, float]] = []
+        if self._off is not None and t - self._off >= self.min_swing:  # the open gap is a swing
+            if self.in_stance:
+                events.append(("off", self._off))
+                self.in_stance = False
+            self._on = self._off = None  # a contact that never became a stance was a tap
+        if loaded:
+            self._off = None  # an open gap shorter than min_swing was a bounce
+            if not self.in_stance and self._on is None:
+                self._on = t
+        elif self._off is None and self.engaged:
+            self._off = t
+        if self._on is not None and (self._off if self._off is not None else t) - self._on >= self.min_stance:
+            events.append(("strike", self._on))
+            self.in_stance, self._on = True, None
+        return events
+
+    def flush(self) -> list[tuple[str, float]]:
+        """The events the end of the record settles: a contact still loaded strikes, an open gap is an off."""
+        events: list[tuple[str, float]] = []
+        if self._on is not None and self._off is None:
+            events.append(("strike", self._on))
+            self.in_stance, self._on = True, None
+        if self.in_stance and self._off is not None:
+            events.append(("off", self._off))
+            self.in_stance = False
+        self._on = self._off = None
+        return events

@@ -8,13 +8,11 @@ kinematics of the recorded state, not from the rollout loop.
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 import pytest
 
-from gaitsim.contact import CONTACT_LOAD, MIN_SWING_S
+from gaitsim.contact import CONTACT_LOAD, MIN_STANCE_S, MIN_SWING_S
 from gaitsim.model import COORDINATES
 from gaitsim.paths import reference_file
 from gaitsim.results import read_results
@@ -38,7 +36,7 @@ def walk():
             **{"w_cadence": 3.0, "cadence_min": 105.0, "w_hip": 0.1, "hip_max": 25.0, "hip_min": -15.0},
             **{"w_ankle": 0.2, "ankle_max": 5.0, "w_toeoff": 0.4, "toeoff_limit": -15.0},
             **{"w_knee_flexion": 0.3, "knee_max": 40.0},
-            **{"w_pushoff": 5.0, "pushoff_grf": 1.05, "w_crouch": 0.02, "crouch_limit": -30.0},
+            **{"w_pushoff": 5.0, "pushoff_grf": 1.45, "w_crouch": 0.02, "crouch_limit": -30.0},
         },
     )
     out = run_episode(scenario, src.params, src.init_state, record=True)
@@ -46,17 +44,35 @@ def walk():
     return scenario, out
 
 
+def _stances(time, load):
+    """(strike index or None, foot-off index or None) of each stance, by hand and offline: runs of loaded
+    samples, unloaded gaps shorter than MIN_SWING_S merged, contacts shorter than MIN_STANCE_S dropped; a
+    foot loaded at the start did not strike (gaitsim.contact's rules)."""
+    loaded = load > CONTACT_LOAD
+    runs, k = [], 0
+    while k < len(loaded):
+        if not loaded[k]:
+            k += 1
+            continue
+        j = k
+        while j < len(loaded) and loaded[j]:
+            j += 1
+        runs.append([k, j if j < len(loaded) else None])
+        k = j
+    merged = []
+    for a, b in runs:
+        if merged and merged[-1][1] is not None and time[a] - time[merged[-1][1]] < MIN_SWING_S - 1e-9:
+            merged[-1][1] = b
+        else:
+            merged.append([a, b])
+    return [
+        (None if a == 0 else a, b) for a, b in merged if b is None or time[b] - time[a] >= MIN_STANCE_S - 1e-9
+    ]
+
+
 def _strikes(time, load):
-    """Indices of foot strikes: load above threshold after >= MIN_SWING_S unloaded (by hand)."""
-    idx, unloaded_since, was = [], -math.inf, load[0] > CONTACT_LOAD
-    for k in range(1, len(time)):
-        now = load[k] > CONTACT_LOAD
-        if now and not was and time[k] - unloaded_since >= MIN_SWING_S:
-            idx.append(k)
-        if was and not now:
-            unloaded_since = time[k]
-        was = now
-    return idx
+    """Indices of foot strikes (debounced, :func:`_stances`)."""
+    return [a for a, _ in _stances(time, load) if a is not None]
 
 
 def test_weighted_terms_are_the_fitness(walk):
@@ -132,12 +148,11 @@ def test_cadence_hip_ankle_toeoff_recomputed(walk):
         cadence += min(1.0, (excess / CADENCE_SCALE) ** 2) * step
     assert cadence > 0  # the slow walk steps below 105 steps/min
     assert out.terms["cadence"] == pytest.approx(cadence / HORIZON, rel=1e-9)
-    # toe-off: a foot's first unloading after each of its strikes; the ankle there
+    # toe-off: the (debounced) foot off that ends each stance that began with a strike; the ankle there
     late = []
     for i in range(2):
-        for k in _strikes(t, load[:, i]):
-            off = next((j for j in range(k + 1, len(t)) if load[j, i] <= CONTACT_LOAD), None)
-            if off is not None:
+        for k, off in _stances(t, load[:, i]):
+            if k is not None and off is not None:
                 late.append(max(ankle[i][off] - c.toeoff_limit, 0.0) ** 2)
     assert late and max(late) > 0
     assert out.terms["toeoff"] == pytest.approx(float(np.mean(late)), rel=1e-9)
@@ -149,14 +164,14 @@ def test_pushoff_and_crouch_recomputed(walk):
     knee = out.trajectory.clinical_angles()
     short, crouch = [], []
     for i, s in enumerate("rl"):
-        for k in _strikes(t, load[:, i]):
-            off = next((j for j in range(k + 1, len(t)) if load[j, i] <= CONTACT_LOAD), None)
-            if off is None:  # the walk ended in this stance
+        for k, off in _stances(t, load[:, i]):
+            if k is None or off is None:  # loaded at the start, or the walk ended in this stance
                 continue
             stance = load[k:off, i]
             short.append(max(c.pushoff_grf - float(np.max(stance[len(stance) // 2 :])), 0.0) ** 2)
             crouch.append(max(float(np.min(knee[f"knee_{s}"][k:off])) - c.crouch_limit, 0.0) ** 2)
-    # the paper-reward walk has no push-off hump (late peak < 1.05 BW) and hyperextends its knee (> -30 deg)
+    # the paper-reward walk's late-stance peaks (1.34-1.47 BW) fall short of 1.45 BW in most stances, and its
+    # stance knee stays above -30 deg
     assert short and max(short) > 0 and max(crouch) > 0
     assert out.terms["pushoff"] == pytest.approx(float(np.mean(short)), rel=1e-9)
     assert out.terms["crouch"] == pytest.approx(float(np.mean(crouch)), rel=1e-9)
@@ -266,3 +281,30 @@ def test_the_shipped_walk_search_scenario_runs_a_smoke_optimization(tmp_path):
     out = read_results(tmp_path / "w.h5")
     assert out.provenance["objective"] == "measures" and out.provenance["muscle_model"] == "compliant"
     assert set(out.optimization["horizon"]) == {1.0}  # start_horizon 5 s is capped at the 1 s horizon
+
+
+def test_a_swing_foots_scuff_is_not_a_stance():
+    """The push-off walk scuffs the ground with its swing foot (loaded for a control step or two, 1 s in):
+    no footstep, toe-off, push-off or crouch is charged for it. Crouch recomputed per debounced stance."""
+    src = read_results(reference_file("solutions", "speed_1.45.h5"))
+    scenario = scenario_from_toml(src.scenario_toml).replace(
+        task={"duration": 3.0}, objective={"w_crouch": 0.05, "crouch_limit": 15.0}
+    )
+    out = run_episode(scenario, src.params, src.init_state, record=True)
+    t, load = out.trajectory.time, out.trajectory.grf[:, :, 1] / model_for(scenario).body_weight
+    knee = out.trajectory.clinical_angles()
+    loaded = load > CONTACT_LOAD
+    rises = [int(np.sum(loaded[1:, i] & ~loaded[:-1, i])) for i in range(2)]
+    stances = [_stances(t, load[:, i]) for i in range(2)]
+    assert sum(rises) > sum(len(s) for s in stances)  # the record holds contacts that are taps, not stances
+    crouch = [
+        max(float(np.min(knee[f"knee_{s}"][k:off])) - 15.0, 0.0) ** 2
+        for i, s in enumerate("rl")
+        for k, off in stances[i]
+        if k is not None and off is not None
+    ]
+    assert out.terms["crouch"] == pytest.approx(float(np.mean(crouch)), rel=1e-9)
+    assert (
+        out.terms["crouch"] < 100.0
+    )  # stance knees of 17-33 deg; a scuff's swing knee (60 deg) would be 2000
+    assert out.n_steps == sum(1 for s in stances for k, _ in s if k is not None) - 1

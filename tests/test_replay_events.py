@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitsim.contact import contact_events
+from gaitsim.contact import ContactDebouncer, contact_events
 
 
 def test_bounces_and_taps_are_not_events():
@@ -53,3 +53,50 @@ def test_measured_grf_events_use_the_same_debounced_rule():
     events = grf_events(trial, "r", 20.0)
     assert events.strikes == pytest.approx(contact_events(t, f, 20.0)[0])
     assert len(events.strikes) == 2
+
+
+def _online(time, loaded, **rules):
+    """ContactDebouncer fed sample by sample, then flushed: (strikes, offs)."""
+    contact = ContactDebouncer(bool(loaded[0]), **rules)
+    events = [e for t, on in zip(time[1:], loaded[1:], strict=True) for e in contact.update(t, bool(on))]
+    events += contact.flush()
+    return [t for kind, t in events if kind == "strike"], [t for kind, t in events if kind == "off"]
+
+
+def test_the_online_debouncer_settles_what_contact_events_finds():
+    """Random loaded/unloaded sequences: the same strikes and offs as the offline rule, with the crossings
+    on the samples (contact_events interpolates a 0/1 step to half a sample earlier)."""
+    rng = np.random.default_rng(7)
+    dt = 0.01
+    rules = {"min_swing": 0.055, "min_stance": 0.075}  # off the sample grid: no rounding at a boundary
+    compared = 0
+    for _ in range(300):
+        # runs of random length, so that bounces, taps, stances and swings all occur
+        lengths = rng.integers(1, 16, size=12)
+        loaded = np.concatenate([np.full(n, i % 2 == 0) for i, n in enumerate(lengths)])
+        if rng.random() < 0.5:
+            loaded = ~loaded
+        time = dt * np.arange(len(loaded))
+        strikes, offs = contact_events(time, loaded.astype(float), 0.5, **rules)
+        online_strikes, online_offs = _online(time, loaded, **rules)
+        np.testing.assert_allclose(online_strikes, np.asarray(strikes) + dt / 2, atol=1e-12)
+        np.testing.assert_allclose(online_offs, np.asarray(offs) + dt / 2, atol=1e-12)
+        compared += len(strikes) + len(offs)
+    assert compared > 1000
+
+
+def test_the_online_debouncer_reports_late_with_the_time_it_happened():
+    dt = 0.01
+    time = dt * np.arange(60)
+    loaded = np.zeros(60, bool)
+    loaded[5:7] = True  # a 20 ms tap
+    loaded[20:45] = True  # a stance with a 30 ms bounce
+    loaded[30:33] = False
+    contact = ContactDebouncer(False)
+    settled = {}
+    for t, on in zip(time[1:], loaded[1:], strict=True):
+        for kind, when in contact.update(t, bool(on)):
+            settled[kind] = (round(when, 6), round(t, 6))
+    # the strike happened at 0.20 s and is known once the contact has lasted MIN_STANCE_S; the foot off
+    # happened at 0.45 s and is known once the foot has stayed unloaded MIN_SWING_S
+    assert settled == {"strike": (0.20, 0.30), "off": (0.45, 0.55)}

@@ -59,19 +59,16 @@ def test_every_shipped_solution_replays_its_stored_reward(path):
     assert src.provenance.get("model_sha256") == res.provenance["model_sha256"]
 
 
-#: SHA-256 of each shipped solution's replay (time series, events, reward terms), recorded with the code
-#: before the issue-9 restructure (commit 14d2c49) — moving code must not change a single bit of a walk —
-#: or, for a solution shipped later (free_speed.h5 of issue 10; the earlier one is free_speed_paper.h5),
-#: when it was shipped.
+#: SHA-256 of each shipped solution's replayed walk (time series and events), recorded with the code before
+#: the issue-9 restructure (commit 14d2c49) — moving code must not change a single bit of a walk — or, for a
+#: solution shipped later, when it was shipped. The reward is not part of it: an objective's definition may
+#: be corrected (session 15: a swing foot's scuff is no longer a stance) without the walk changing;
+#: :func:`test_every_shipped_solution_replays_its_stored_reward` checks the stored reward bit for bit.
 BEFORE_RESTRUCTURE = json.loads((Path(__file__).parent / "data" / "shipped_replays_sha256.json").read_text())
 
 
-def _replay_sha256(res, reward_keys) -> str:
-    """Time series, events and the reward terms the solution was stored with (``reward_keys``).
-
-    Terms added to an objective later (with weight 0 they change no fitness) are not part of the walk;
-    :func:`test_every_shipped_solution_replays_its_stored_reward` checks the total bit for bit.
-    """
+def _replay_sha256(res) -> str:
+    """The walk: time series and events of a replay."""
     h = hashlib.sha256()
     tr = res.trajectory
     for name in ("time", "qpos", "qvel", "grf", "excitation", "activation", "force"):
@@ -79,9 +76,6 @@ def _replay_sha256(res, reward_keys) -> str:
     for key in sorted(res.events):
         h.update(key.encode())
         h.update(np.asarray(res.events[key], dtype=np.float64).tobytes())
-    for key in sorted(reward_keys):
-        h.update(key.encode())
-        h.update(np.float64(res.reward[key]).tobytes())
     return h.hexdigest()
 
 
@@ -91,8 +85,7 @@ def test_every_shipped_solution_is_recorded_before_the_restructure():
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
 def test_replay_is_bit_identical_to_before_the_restructure(path):
-    stored = read_results(path).reward
-    assert _replay_sha256(_replay(path), stored) == BEFORE_RESTRUCTURE[path.name]
+    assert _replay_sha256(_replay(path)) == BEFORE_RESTRUCTURE[path.name]
 
 
 def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path):

@@ -1,12 +1,15 @@
 """Turn an optimization's results file into a small parameters-only solution file for shipping.
 
     python tools/ship_solution.py runs/free.h5 reference_data/solutions/free_speed.h5 [more SRC DST pairs]
+    python tools/ship_solution.py --rescore FILE.h5 [FILE.h5 ...]   # after an objective's definition changed
 
 Keeps the root attributes (scenario, seed, version, reward, provenance), the solution and the
 optimization history; drops the time series (``gaitsim replay`` brings them back bit for bit).
 The reward stored is that of a fresh replay with the current model, which is what tests compare.
 Writes the scenario beside it (``DST`` with ``.toml``) and records the replay's SHA-256 in
 ``tests/data/shipped_replays_sha256.json`` (what the bit-identity test compares against).
+``--rescore`` stores a fresh replay's reward in shipped files in place (everything else kept, the reason in
+provenance ``rescored``), for when a measure's definition was corrected but the walk is unchanged.
 """
 
 from __future__ import annotations
@@ -40,25 +43,45 @@ def main(src: str, dst: str) -> None:
     )
     write_results(dst, shipped)
     Path(dst).with_suffix(".toml").write_text(res.scenario_toml, encoding="utf-8")
-    _record_hash(Path(dst).name, replay(dst), read_results(dst).reward)
+    _record_hash(Path(dst).name, replay(dst))
     a = assess_walk(again)
     print(f"wrote {dst}: reward {again.reward['total']:.3f}, {a.verdict}, {a.speed:.3f} m/s")
 
 
-def _record_hash(name: str, res, reward_keys) -> None:
+def rescore(path: str, reason: str) -> None:
+    res = read_results(path)
+    again = replay(path)
+    if again.fell != res.fell or again.duration != res.duration:
+        sys.exit(
+            f"{path}: the replay walks differently ({again.duration} s, fell {again.fell}); ship it anew"
+        )
+    if again.reward == res.reward:
+        return
+    provenance = {**res.provenance, "rescored": reason}
+    write_results(path, dataclasses.replace(res, reward=again.reward, provenance=provenance))
+    print(f"{path}: reward {res.reward['total']:.3f} -> {again.reward['total']:.3f}")
+
+
+def _record_hash(name: str, res) -> None:
     sys.path.insert(0, str(ROOT / "tests"))
     from test_shipped_solutions import _replay_sha256  # the one definition the test compares with
 
     table = json.loads(HASHES.read_text())
-    table[name] = _replay_sha256(res, reward_keys)
+    table[name] = _replay_sha256(res)
     HASHES.write_text(json.dumps(dict(sorted(table.items())), indent=2) + "\n")
 
 
 ROOT = Path(__file__).resolve().parents[1]
 HASHES = ROOT / "tests" / "data" / "shipped_replays_sha256.json"
+#: why the last --rescore was needed (kept in each rescored file's provenance)
+RESCORE_REASON = "2026-12-17: measures objective debounced (a swing foot's scuff is no longer a stance)"
 
 if __name__ == "__main__":
     args = sys.argv[1:]
+    if args[:1] == ["--rescore"]:
+        for path in args[1:]:
+            rescore(path, RESCORE_REASON)
+        sys.exit(0)
     if not args or len(args) % 2:
         sys.exit("usage: ship_solution.py SRC DST [SRC DST ...]")
     for src, dst in zip(args[::2], args[1::2], strict=True):

@@ -38,8 +38,10 @@
   ``crouch_limit`` (deg²): a stance knee that never straightens (run H1: +25°) is a crouch.
 
 Time means are taken over the whole horizon, so time not walked (after a fall) counts as zero in them and is
-charged by ``fall`` instead. A foot strike is a foot's load rising above the controller's contact
-threshold after at least ``gaitsim.contact.MIN_SWING_S`` unloaded (bounces of one landing are not steps).
+charged by ``fall`` instead. Foot strikes and foot offs are :mod:`gaitsim.contact`'s, debounced as a
+replay's events are: the foot's load above the controller's contact threshold, unloaded gaps shorter than
+``MIN_SWING_S`` bounces within one contact, contacts shorter than ``MIN_STANCE_S`` taps (a swing foot's
+scuff is not a stance, a footstep or a toe-off).
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ import math
 
 import numpy as np
 
-from gaitsim.contact import CONTACT_LOAD, MIN_SWING_S
+from gaitsim.contact import CONTACT_LOAD, ContactDebouncer
 from gaitsim.control.observation import Observation
 from gaitsim.model import GaitModel
 from gaitsim.scenario import ObjectiveConfig
@@ -99,8 +101,11 @@ class GaitMeasures:
         self.step_times: list[float] = []
 
     def reset(self, obs: Observation, *, forward_position: float) -> None:
-        self._contact = [obs.load[0] > CONTACT_LOAD, obs.load[1] > CONTACT_LOAD]
-        self._unloaded_since = [-math.inf, -math.inf]
+        self._contacts = [ContactDebouncer(obs.load[leg] > CONTACT_LOAD) for leg in (0, 1)]
+        #: each foot's samples (time, pelvis x, load BW, knee flexion deg, dorsiflexion deg) since its
+        #: contact began, kept while it may be (or is) a stance: events are settled late (ContactDebouncer)
+        self._samples: list[list[tuple[float, float, float, float, float]]] = [[], []]
+        self._struck = [False, False]  # the open stance began with a counted strike (not at the start)
         self._last_strike = (0.0, forward_position)  # (time, pelvis x); the start opens the first footstep
         self._x0 = forward_position
         self._x = forward_position
@@ -115,9 +120,6 @@ class GaitMeasures:
         self._hip = self._knee_flexion = self._ankle = 0.0  # integrals (deg^2 * s)
         self._toeoff_sum = 0.0
         self._toeoffs = 0
-        self._stance = [False, False]  # struck and not yet unloaded
-        self._stance_load: list[list[float]] = [[], []]  # the open stance's load samples (BW)
-        self._stance_knee = [math.inf, math.inf]  # the open stance's least knee flexion (deg)
         self._pushoff_sum = self._crouch_sum = 0.0
         self._survived = 0.0
 
@@ -146,26 +148,38 @@ class GaitMeasures:
             over = load - cfg.grf_limit
             if over > 0.0:
                 self._grf += over * over * dt
-            now = load > CONTACT_LOAD
-            if now and not self._contact[leg] and t - self._unloaded_since[leg] >= MIN_SWING_S:
-                self._strike(leg, obs, t, x)
-            if self._contact[leg] and not now:
-                self._unloaded_since[leg] = t
-                if self._stance[leg]:
-                    self._toeoff(leg, obs)
-            self._contact[leg] = now
-            if self._stance[leg]:  # strike to the last loaded sample before toe-off
-                self._stance_load[leg].append(load)
-                self._stance_knee[leg] = min(self._stance_knee[leg], knee)
+            contact = self._contacts[leg]
+            events = contact.update(t, load > CONTACT_LOAD)
+            self._samples[leg].append((t, x, load, knee, dorsi))
+            self._settle(leg, events)
         self._pelvis += obs.theta * obs.theta * dt
 
-    def _strike(self, leg: int, obs: Observation, t: float, x: float) -> None:
+    def _settle(self, leg: int, events: list[tuple[str, float]]) -> None:
+        """Account a foot's settled events with the samples at the times they happened."""
+        samples = self._samples[leg]
+        for kind, when in events:
+            if kind == "strike":
+                while samples[0][0] < when:  # what came before the contact began is swing
+                    samples.pop(0)
+                self._strike(leg, *samples[0])
+            else:
+                stance = [s for s in samples if s[0] < when]
+                at_off = next(s for s in samples if s[0] == when)
+                if self._struck[leg] and stance:
+                    self._toeoff(stance, at_off[4])
+                self._struck[leg] = False
+        contact = self._contacts[leg]
+        if not contact.in_stance:  # in swing, only a contact that began may still become a stance
+            since = contact.candidate_since
+            samples[:] = [] if since is None else [s for s in samples if s[0] >= since]
+
+    def _strike(self, leg: int, t: float, x: float, load: float, knee: float, dorsi: float) -> None:
         cfg = self.cfg
-        self._heel_sum += _excess_sq(cfg.heel_limit - _dorsiflexion(obs, leg))
+        self._heel_sum += _excess_sq(cfg.heel_limit - dorsi)
         self._strikes += 1
-        self._stance[leg] = True
-        self._stance_load[leg] = []
-        self._stance_knee[leg] = math.inf
+        self._struck[leg] = True
+        if self.step_times and t < self.step_times[-1]:
+            return  # settled after a later strike of the other foot (a long bounce): no footstep of its own
         # a footstep for cadence runs from the previous strike (the start opens none); both feet in one
         # control step are one footstep
         if self.step_times and t > self.step_times[-1]:
@@ -177,14 +191,13 @@ class GaitMeasures:
         self._last_strike = (t, x)
         self.step_times.append(t)
 
-    def _toeoff(self, leg: int, obs: Observation) -> None:
-        self._stance[leg] = False
-        self._toeoff_sum += _excess_sq(_dorsiflexion(obs, leg) - self.cfg.toeoff_limit)
+    def _toeoff(self, stance: list[tuple[float, float, float, float, float]], dorsi_at_off: float) -> None:
+        """Account a stance (its samples, strike to the last loaded one) and the ankle as the foot unloads."""
+        self._toeoff_sum += _excess_sq(dorsi_at_off - self.cfg.toeoff_limit)
         self._toeoffs += 1
-        loads = self._stance_load[leg]
-        if loads:
-            self._pushoff_sum += _excess_sq(self.cfg.pushoff_grf - max(loads[len(loads) // 2 :]))
-            self._crouch_sum += _excess_sq(self._stance_knee[leg] - self.cfg.crouch_limit)
+        loads = [s[2] for s in stance]
+        self._pushoff_sum += _excess_sq(self.cfg.pushoff_grf - max(loads[len(loads) // 2 :]))
+        self._crouch_sum += _excess_sq(min(s[3] for s in stance) - self.cfg.crouch_limit)
 
     def _charge_speed(self, t: float, x: float) -> None:
         """Speed measure of the footstep from the last strike (or the start) to time ``t`` at ``x``."""
@@ -201,6 +214,8 @@ class GaitMeasures:
 
     def finish(self, survived: float) -> None:
         self._survived = float(survived)
+        for leg in (0, 1):  # what the end of the walk settles (a contact still loaded is a strike)
+            self._settle(leg, self._contacts[leg].flush())
         self._charge_speed(self._time, self._x)  # the open footstep: standing still is charged too
 
     # -- results ----------------------------------------------------------------------------------
