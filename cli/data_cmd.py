@@ -70,12 +70,17 @@ def compare(
         return
     typer.echo(f"A: {cycles_a.label} ({_cycle_counts(cycles_a)})")
     typer.echo(f"B: {cycles_b.label} ({_cycle_counts(cycles_b)})")
-    typer.echo("angles in deg (clinical signs), vertical GRF in body weights over stance, lag in % cycle")
-    header = f"{'side':<5}{'curve':<14}{'r':>7}{'rmse':>9}{'rmse/SD':>9}{'lag':>6}{'r@lag':>7}{'cmc':>7}"
+    typer.echo(
+        "angles in deg (clinical signs), vertical GRF in body weights over stance, lag in % cycle; "
+        "offset = mean of A - B (A flexed / dorsiflexed more: +)"
+    )
+    header = f"{'side':<5}{'curve':<14}{'r':>7}{'rmse':>9}{'offset':>9}{'rmse/SD':>9}"
+    header += f"{'lag':>6}{'r@lag':>7}{'cmc':>7}"
     typer.echo(header)
     for row in table.itertuples(index=False):
         typer.echo(
             f"{row.side.upper():<5}{row.curve:<14}{_fmt(row.r):>7}{_fmt(row.rmse, 2):>9}"
+            f"{_fmt(row.offset, 2):>9}"
             f"{_fmt(row.rmse_sd, 2):>9}{_fmt(row.lag, 0):>6}{_fmt(row.r_at_lag):>7}{_fmt(row.cmc):>7}"
         )
     for side, values in result.spatiotemporal.items():

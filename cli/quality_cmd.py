@@ -34,14 +34,16 @@ def quality_cmd(
         typer.echo(json.dumps(h.as_dict(), indent=2))
     else:
         table = Table(title=f"{results.name}: {h.speed:.2f} m/s vs Schwartz 2008 {h.normative_class}")
-        for col in ("side", "R hip/knee/ankle", "RMSE (deg)", "cadence", "stance knee min", "heel-first"):
+        for col in ("side", "R hip/knee/ankle", "RMSE (deg)", "offset (deg)", "cadence", "stance knee min"):
             table.add_column(col)
+        table.add_column("heel-first")
         table.add_column("vGRF peak/dip/peak (BW)")
         for side, q in h.sides.items():
             table.add_row(
                 side,
                 "/".join(f"{q.r.get(k, float('nan')):.2f}" for k in ("hip", "knee", "ankle")),
                 "/".join(f"{q.rmse.get(k, float('nan')):.1f}" for k in ("hip", "knee", "ankle")),
+                "/".join(f"{q.offset.get(k, float('nan')):+.1f}" for k in ("hip", "knee", "ankle")),
                 f"{q.cadence:.0f}",
                 f"{q.stance_knee_min:.1f} deg",
                 f"{q.heel_first_pct:.0f} %",

@@ -42,6 +42,7 @@ def test_offset_changes_rmse_not_r_and_rmse_sd_uses_the_reference_sd():
     m = result.sides["r"]["hip"]
     assert m.r == pytest.approx(1.0)
     assert m.rmse == pytest.approx(4.0)
+    assert m.offset == pytest.approx(4.0)  # all of it a constant shift
     assert m.rmse_sd == pytest.approx(0.5)
     # CMC by hand: within-frame variance = 2 * 2^2 * 101 / 101 = 8; total = squares about the grand mean
     y = np.stack([WAVE + 4.0, WAVE])
@@ -71,11 +72,23 @@ def test_json_and_table_outputs():
     )
     data = json.loads(json.dumps(result.to_dict()))
     assert set(data["sides"]["r"]) == {"knee"}
-    assert {"r", "rmse", "lag", "r_at_lag", "rmse_sd", "cmc"} <= set(data["sides"]["r"]["knee"])
+    assert {"r", "rmse", "offset", "lag", "r_at_lag", "rmse_sd", "cmc"} <= set(data["sides"]["r"]["knee"])
     assert data["sides"]["r"]["knee"]["rmse_sd"] is None
     assert any("ankle" in n for n in data["notes"]) and any("hip" in n for n in data["notes"])
     frame = result.to_frame()
     assert list(frame["curve"]) == ["knee"] and frame.loc[0, "rmse"] == pytest.approx(1.0)
+    assert frame.loc[0, "offset"] == pytest.approx(-1.0)  # A is B less 1 deg
+
+
+def test_rmse_splits_into_offset_and_shape():
+    """RMSE^2 = offset^2 + variance of the difference; a shape error alone has no offset."""
+    bump = 6.0 * np.sin(2 * np.pi * PCT / 100)  # mean 0 over the 0-100 % samples but for the endpoint
+    result = compare_cycles(_set("a", {"knee": WAVE + 3.0 + bump}), _set("b", {"knee": WAVE}))
+    m = result.sides["r"]["knee"]
+    diff = 3.0 + bump
+    assert m.offset == pytest.approx(float(np.mean(diff)))
+    assert m.rmse**2 == pytest.approx(m.offset**2 + float(np.var(diff)))
+    assert abs(m.offset - 3.0) < 0.1 and m.rmse > 5.0
 
 
 def test_nothing_in_common_is_a_clear_error():

@@ -125,7 +125,7 @@ def test_real_subprocess_reports_a_hanging_file_in_one_line():
         [sys.executable, "-c", "from gaitsim_cli.app import main; main()", "inspect", str(bad)],
         capture_output=True,
         text=True,
-        timeout=60,
+        timeout=180,  # a hang, not a slow start: a cold start took over 60 s beside three optimizations
         check=False,
     )
     assert done.returncode == 2

@@ -95,7 +95,7 @@ def test_walk_against_itself_as_subject_compares_perfectly(walk):
     rows = [r for r in report.section("comparison").tables[0].rows if r[1] == "walk"]
     assert {r[2] for r in rows} == {"R", "L"}
     knee_r = next(r for r in rows if r[2] == "R" and r[3] == "Knee flexion")
-    assert knee_r[4:] == ("1.00", "0.0 deg", "0.00", "0", "1.00")
+    assert knee_r[4:] == ("1.00", "0.0 deg", "0.0 deg", "0.00", "0", "1.00")
 
 
 def test_speed_sweep_is_coloured_by_speed_and_labelled(tmp_path):

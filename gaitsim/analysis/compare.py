@@ -32,7 +32,9 @@ MIN_RANGE_FOR_LAG: dict[str, float] = {"angle": 5.0, "grf": 0.2}
 class CurveMetrics:
     """How curve A matches reference curve B (both ensemble means over 0–100 %).
 
-    ``rmse`` in the curve's unit (deg for angles, body weights for GRF); ``rmse_sd`` = RMSE divided by
+    ``rmse`` in the curve's unit (deg for angles, body weights for GRF); ``offset`` = the mean of A − B over
+    the cycle, the part of the RMSE a constant shift explains (RMSE² = offset² + the variance of A − B:
+    a crouched walk is offset, a mistimed one is not); ``rmse_sd`` = RMSE divided by
     the mean SD of B over the cycle (None when B has no SD); ``lag`` (% cycle) is the circular shift of
     A that best matches B — positive when A's features occur later than B's — and ``r_at_lag`` the R
     after that shift (both None when either curve is near-flat, see the module docstring); ``cmc``
@@ -42,6 +44,7 @@ class CurveMetrics:
 
     r: float
     rmse: float
+    offset: float
     rmse_sd: float | None
     lag: float | None
     r_at_lag: float | None
@@ -109,7 +112,7 @@ class Comparison:
         }
 
     def to_frame(self):
-        """One row per (side, curve): columns side, curve, r, rmse, rmse_sd, lag, r_at_lag, cmc, n_a, n_b."""
+        """One row per (side, curve): side, curve, r, rmse, offset, rmse_sd, lag, r_at_lag, cmc, n_a, n_b."""
         import pandas as pd
 
         rows = [
@@ -178,6 +181,7 @@ def curve_metrics(a: SideCycles, b: SideCycles, quantity: str, key: str) -> Curv
     return CurveMetrics(
         r=pearson(mean_a, mean_b),
         rmse=rmse,
+        offset=float(np.mean(mean_a - mean_b)),
         rmse_sd=rmse / mean_sd if mean_sd > 0 else None,
         lag=lag,
         r_at_lag=r_at_lag,

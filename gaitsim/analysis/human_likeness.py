@@ -3,7 +3,8 @@
 The checks of the human-like-walk issue, per side, on the cycles of a walk (``load_cycles`` of a replayed
 results file), compared with Schwartz et al. 2008 at the walk's own speed class:
 
-* hip/knee/ankle sagittal angles: Pearson R and RMSE (deg) of the mean cycle against the normative mean;
+* hip/knee/ankle sagittal angles: Pearson R and RMSE (deg) of the mean cycle against the normative mean,
+  and the RMSE's offset (mean difference: a crouched walk's RMSE is mostly offset, its shape may be right);
 * stance knee: the least knee flexion from 10 % of the cycle to toe off (deg, + flexion; < 0 hyperextended);
 * foot strike: heel-first when the ankle at 0 % is at least ``heel_first_ankle`` deg (dorsiflexion +);
 * speed (m/s; below 0.5 m/s it is standing or stepping in place), cadence (steps/min) and hip range of motion
@@ -50,6 +51,8 @@ class SideQuality:
     cycles: int
     r: dict[str, float] = field(default_factory=dict)
     rmse: dict[str, float] = field(default_factory=dict)
+    #: deg, mean of the walk's curve minus the normative one (flexion / dorsiflexion +): the posture part
+    offset: dict[str, float] = field(default_factory=dict)
     cadence: float = float("nan")
     stance_knee_min: float = float("nan")
     heel_first_pct: float = float("nan")
@@ -93,6 +96,7 @@ def _side_quality(
         return q
     q.r = {k: float(comparison_side[k].r) for k in ("hip", "knee", "ankle") if k in comparison_side}
     q.rmse = {k: float(comparison_side[k].rmse) for k in ("hip", "knee", "ankle") if k in comparison_side}
+    q.offset = {k: float(comparison_side[k].offset) for k in ("hip", "knee", "ankle") if k in comparison_side}
     q.cadence = float(s.spatiotemporal.get("cadence", np.nan))
     knee, ankle, hip = s.angles["knee"], s.angles["ankle"], s.angles["hip"]
     toe_off = np.asarray(s.toe_off_pct, dtype=float)

@@ -146,6 +146,7 @@ def comparison_table(comparisons: Sequence[tuple[str, Comparison]]) -> Table:
                         title,
                         fmt(m.r, 2),
                         f"{fmt(m.rmse, 2 if unit == 'BW' else 1)} {unit}",
+                        f"{'+' if m.offset > 0 else ''}{fmt(m.offset, 2 if unit == 'BW' else 1)} {unit}",
                         fmt(m.rmse_sd, 2),
                         fmt(m.lag, 0),
                         fmt(m.r_at_lag, 2),
@@ -153,9 +154,22 @@ def comparison_table(comparisons: Sequence[tuple[str, Comparison]]) -> Table:
                 )
     return Table(
         "Comparison with the references",
-        ("condition", "reference", "side", "curve", "R", "RMSE", "RMSE / SD", "lag (% cycle)", "R at lag"),
+        (
+            "condition",
+            "reference",
+            "side",
+            "curve",
+            "R",
+            "RMSE",
+            "offset",
+            "RMSE / SD",
+            "lag (% cycle)",
+            "R at lag",
+        ),
         tuple(rows),
         "R: Pearson correlation of the mean curves; RMSE: root-mean-square difference (deg; GRF in body "
-        "weights); RMSE / SD: RMSE over the reference's mean SD; lag: circular shift (% gait cycle) that "
-        "best aligns the curves, positive when the simulated events come later.",
+        "weights); offset: mean difference over the cycle, the part of the RMSE a constant shift explains "
+        "(+: more flexed / dorsiflexed / loaded than the reference); RMSE / SD: RMSE over the reference's "
+        "mean SD; lag: circular shift (% gait cycle) that best aligns the curves, positive when the "
+        "simulated events come later.",
     )
