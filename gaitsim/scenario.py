@@ -133,6 +133,13 @@ class ObjectiveConfig:
     #: deg knee flexion: a stance knee that never straightens below this is a crouch (adults: ~5 deg)
     crouch_limit: float = 15.0
     w_crouch: float = 0.0  #: per deg^2 of the stance's least knee flexion above crouch_limit, mean per stance
+    #: deg knee flexion at foot strike above which a foot lands on a bent knee (adults: ~5 deg)
+    landing_knee_max: float = 10.0
+    #: deg ankle dorsiflexion at foot strike above which a foot lands dorsiflexed (adults: ~0 deg)
+    landing_ankle_max: float = 5.0
+    #: per deg^2 of knee flexion beyond landing_knee_max plus dorsiflexion beyond landing_ankle_max at a foot
+    #: strike, mean per strike (a walk that lands crouched stays crouched through loading response)
+    w_landing: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -37,6 +37,7 @@ def walk():
             **{"w_ankle": 0.2, "ankle_max": 5.0, "w_toeoff": 0.4, "toeoff_limit": -15.0},
             **{"w_knee_flexion": 0.3, "knee_max": 40.0},
             **{"w_pushoff": 5.0, "pushoff_grf": 1.45, "w_crouch": 0.02, "crouch_limit": -30.0},
+            **{"w_landing": 0.1, "landing_knee_max": -10.0, "landing_ankle_max": -25.0},
         },
     )
     out = run_episode(scenario, src.params, src.init_state, record=True)
@@ -114,6 +115,13 @@ def test_fall_speed_knee_grf_heel_pelvis_recomputed(walk):
     strikes = sorted((k, s) for i, s in enumerate("rl") for k in _strikes(t, load[:, i]))
     heel = [max(c.heel_limit - angles[f"ankle_{s}"][k], 0.0) ** 2 for k, s in strikes]
     assert out.terms["heel"] == pytest.approx(float(np.mean(heel)), rel=1e-9)
+    landing = [
+        max(angles[f"knee_{s}"][k] - c.landing_knee_max, 0.0) ** 2
+        + max(angles[f"ankle_{s}"][k] - c.landing_ankle_max, 0.0) ** 2
+        for k, s in strikes
+    ]
+    assert max(landing) > 0
+    assert out.terms["landing"] == pytest.approx(float(np.mean(landing)), rel=1e-9)
     speed = 0.0
     # the start and the end of the walk close the first and the last footstep
     bounds = [(0, "start")] + strikes + [(len(t) - 1, "end")]

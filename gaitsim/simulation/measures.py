@@ -2,7 +2,7 @@
 
     cost = w_fall·fall + w_speed·speed + w_effort·effort + w_knee·knee + w_grf·grf + w_heel·heel
            + w_pelvis·pelvis + w_cadence·cadence + w_hip·hip + w_knee_flexion·knee_flexion + w_ankle·ankle
-           + w_toeoff·toeoff + w_pushoff·pushoff + w_crouch·crouch
+           + w_toeoff·toeoff + w_pushoff·pushoff + w_crouch·crouch + w_landing·landing
 
 * ``fall``: fraction of the horizon lost to a fall (0 for a full walk);
 * ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / speed_scale)²)``, ``e`` the
@@ -36,6 +36,10 @@
   second hump of adults' vGRF (1.1–1.2 BW) is the calf's push-off, which the ankle terms above do not ask for;
 * ``crouch``: mean over stances of the squared excess of the stance's least knee flexion over
   ``crouch_limit`` (deg²): a stance knee that never straightens (run H1: +25°) is a crouch.
+* ``landing``: mean over foot strikes of the squared knee flexion beyond ``landing_knee_max`` plus the
+  squared ankle dorsiflexion beyond ``landing_ankle_max`` (deg²): adults land on a nearly straight knee
+  (~5°) and a neutral ankle; the push-off walks land at 22° and 11° and stay flexed through loading
+  response (most of their joint-angle RMSE is that offset).
 
 Time means are taken over the whole horizon, so time not walked (after a fall) counts as zero in them and is
 charged by ``fall`` instead. Foot strikes and foot offs are :mod:`gaitsim.contact`'s, debounced as a
@@ -73,6 +77,7 @@ TERMS = (
     "toeoff",
     "pushoff",
     "crouch",
+    "landing",
 )
 
 
@@ -120,7 +125,7 @@ class GaitMeasures:
         self._hip = self._knee_flexion = self._ankle = 0.0  # integrals (deg^2 * s)
         self._toeoff_sum = 0.0
         self._toeoffs = 0
-        self._pushoff_sum = self._crouch_sum = 0.0
+        self._pushoff_sum = self._crouch_sum = self._landing_sum = 0.0
         self._survived = 0.0
 
     def update(self, obs: Observation, excitation: np.ndarray, activation: np.ndarray, x: float) -> None:
@@ -176,6 +181,9 @@ class GaitMeasures:
     def _strike(self, leg: int, t: float, x: float, load: float, knee: float, dorsi: float) -> None:
         cfg = self.cfg
         self._heel_sum += _excess_sq(cfg.heel_limit - dorsi)
+        self._landing_sum += _excess_sq(knee - cfg.landing_knee_max) + _excess_sq(
+            dorsi - cfg.landing_ankle_max
+        )
         self._strikes += 1
         self._struck[leg] = True
         if self.step_times and t < self.step_times[-1]:
@@ -242,6 +250,7 @@ class GaitMeasures:
             "toeoff": self._toeoff_sum / self._toeoffs if self._toeoffs else 0.0,
             "pushoff": self._pushoff_sum / self._toeoffs if self._toeoffs else 0.0,
             "crouch": self._crouch_sum / self._toeoffs if self._toeoffs else 0.0,
+            "landing": self._landing_sum / self._strikes if self._strikes else 0.0,
         }
 
     def weighted(self) -> dict[str, float]:
@@ -262,6 +271,7 @@ class GaitMeasures:
             "toeoff": c.w_toeoff,
             "pushoff": c.w_pushoff,
             "crouch": c.w_crouch,
+            "landing": c.w_landing,
         }
         return {k: -w[k] * v for k, v in self.raw().items()}
 
