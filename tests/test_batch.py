@@ -98,10 +98,16 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
         "speed_1.45_GAS0.3_SOL0.3",
     ]
     seed = reference_file("solutions", "speed_1.45.h5").resolve()
-    for c in plan:
+    for c in plan[:5]:
         assert c.scenario.objective.w_knee == 1.0  # as the shipped files ran (run W6)
-    for c in plan[:6]:
         assert c.scenario.optimizer.start == str(seed)  # absolute: resumable from any directory
+    # SOL+GAS 0.6 is the third robust stage from the SOL 0.6 walk (runs W7c, W7d, W8a), as it ran
+    both = plan[5].scenario
+    assert both.optimizer.start == str(
+        reference_file("candidates", "W7d_speed_1.45_GAS0.6_SOL0.6.h5").resolve()
+    )
+    assert (both.objective.w_knee, both.objective.w_speed, both.objective.w_fall) == (10.0, 3000.0, 3000.0)
+    assert (both.optimizer.evaluations, both.optimizer.selection_trials, both.task.duration) == (3, 16, 30.0)
     assert plan[-1].after == "speed_1.45_GAS0.6_SOL0.6"
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
