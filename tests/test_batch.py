@@ -108,7 +108,9 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
     )
     assert (both.objective.w_knee, both.objective.w_speed, both.objective.w_fall) == (10.0, 3000.0, 3000.0)
     assert (both.optimizer.evaluations, both.optimizer.selection_trials, both.task.duration) == (3, 16, 30.0)
-    assert plan[-1].after == "speed_1.45_GAS0.6_SOL0.6"
+    # SOL+GAS 0.3 continues from a robust SOL+GAS 0.6 walk (run W7d's), not from the normal one (run W8b)
+    assert plan[-1].scenario.optimizer.start == both.optimizer.start
+    assert plan[-1].scenario.model.weakness == {"SOL": 0.3, "GAS": 0.3}
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
 
