@@ -114,7 +114,8 @@ class ContactDebouncer:
         return self._on
 
     def update(self, t: float, loaded: bool) -> list[tuple[str, float]]:
-        """The events settled by the sample at time ``t``: ``("strike" | "off", time it happened)``.
+        """The events settled by the sample at time ``t``: ``("strike" | "off" | "tap", time it happened)``
+        (a tap: a contact too short to be a stance, e.g. a swing foot's scuff).
 
         A gap is the time from its first unloaded sample to the next loaded one, a contact's length the
         time from its first loaded sample to the first unloaded one after it (bounces merged), as in
@@ -125,7 +126,9 @@ class ContactDebouncer:
             if self.in_stance:
                 events.append(("off", self._off))
                 self.in_stance = False
-            self._on = self._off = None  # a contact that never became a stance was a tap
+            elif self._on is not None:
+                events.append(("tap", self._on))  # a contact that never became a stance
+            self._on = self._off = None
         if loaded:
             self._off = None  # an open gap shorter than min_swing was a bounce
             if not self.in_stance and self._on is None:
@@ -138,7 +141,8 @@ class ContactDebouncer:
         return events
 
     def flush(self) -> list[tuple[str, float]]:
-        """The events the end of the record settles: a contact still loaded strikes, an open gap is an off."""
+        """The events the end of the record settles: a contact still loaded strikes, an open gap is an off,
+        a contact that ended shorter than ``min_stance`` is a tap."""
         events: list[tuple[str, float]] = []
         if self._on is not None and self._off is None:
             events.append(("strike", self._on))
@@ -146,5 +150,7 @@ class ContactDebouncer:
         if self.in_stance and self._off is not None:
             events.append(("off", self._off))
             self.in_stance = False
+        if self._on is not None:  # a contact that ended too short, too recently to merge with more
+            events.append(("tap", self._on))
         self._on = self._off = None
         return events

@@ -140,6 +140,7 @@ class ObjectiveConfig:
     #: per deg^2 of knee flexion beyond landing_knee_max plus dorsiflexion beyond landing_ankle_max at a foot
     #: strike, mean per strike (a walk that lands crouched stays crouched through loading response)
     w_landing: float = 0.0
+    w_scuff: float = 0.0  #: per tap per second: a foot loaded shorter than a stance (a scuff), time mean
 
 
 @dataclass(frozen=True)

@@ -45,10 +45,9 @@ def walk():
     return scenario, out
 
 
-def _stances(time, load):
-    """(strike index or None, foot-off index or None) of each stance, by hand and offline: runs of loaded
-    samples, unloaded gaps shorter than MIN_SWING_S merged, contacts shorter than MIN_STANCE_S dropped; a
-    foot loaded at the start did not strike (gaitsim.contact's rules)."""
+def _contacts(time, load):
+    """[first loaded index, first unloaded index or None] of each contact, by hand and offline: runs of
+    loaded samples, unloaded gaps shorter than MIN_SWING_S merged (gaitsim.contact's rule)."""
     loaded = load > CONTACT_LOAD
     runs, k = [], 0
     while k < len(loaded):
@@ -66,8 +65,16 @@ def _stances(time, load):
             merged[-1][1] = b
         else:
             merged.append([a, b])
+    return merged
+
+
+def _stances(time, load):
+    """(strike index or None, foot-off index or None) of each stance: contacts (:func:`_contacts`) shorter
+    than MIN_STANCE_S dropped; a foot loaded at the start did not strike (gaitsim.contact's rules)."""
     return [
-        (None if a == 0 else a, b) for a, b in merged if b is None or time[b] - time[a] >= MIN_STANCE_S - 1e-9
+        (None if a == 0 else a, b)
+        for a, b in _contacts(time, load)
+        if b is None or time[b] - time[a] >= MIN_STANCE_S - 1e-9
     ]
 
 
@@ -315,4 +322,13 @@ def test_a_swing_foots_scuff_is_not_a_stance():
     assert (
         out.terms["crouch"] < 100.0
     )  # stance knees of 17-33 deg; a scuff's swing knee (60 deg) would be 2000
+    # the scuffs themselves are the scuff measure: contacts (bounces merged) shorter than MIN_STANCE_S
+    taps = [
+        (a, b)
+        for i in range(2)
+        for a, b in _contacts(t, load[:, i])
+        if a > 0 and b is not None and t[b] - t[a] < MIN_STANCE_S - 1e-9
+    ]
+    assert len(taps) >= 2
+    assert out.terms["scuff"] == pytest.approx(len(taps) / 3.0, rel=1e-12)
     assert out.n_steps == sum(1 for s in stances for k, _ in s if k is not None) - 1

@@ -97,6 +97,7 @@ def test_the_online_debouncer_reports_late_with_the_time_it_happened():
     for t, on in zip(time[1:], loaded[1:], strict=True):
         for kind, when in contact.update(t, bool(on)):
             settled[kind] = (round(when, 6), round(t, 6))
-    # the strike happened at 0.20 s and is known once the contact has lasted MIN_STANCE_S; the foot off
+    # the tap began at 0.05 s and is known once the foot has stayed unloaded MIN_SWING_S after it; the
+    # strike happened at 0.20 s and is known once the contact has lasted MIN_STANCE_S; the foot off
     # happened at 0.45 s and is known once the foot has stayed unloaded MIN_SWING_S
-    assert settled == {"strike": (0.20, 0.30), "off": (0.45, 0.55)}
+    assert settled == {"tap": (0.05, 0.17), "strike": (0.20, 0.30), "off": (0.45, 0.55)}

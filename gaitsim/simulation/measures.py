@@ -2,7 +2,7 @@
 
     cost = w_fall·fall + w_speed·speed + w_effort·effort + w_knee·knee + w_grf·grf + w_heel·heel
            + w_pelvis·pelvis + w_cadence·cadence + w_hip·hip + w_knee_flexion·knee_flexion + w_ankle·ankle
-           + w_toeoff·toeoff + w_pushoff·pushoff + w_crouch·crouch + w_landing·landing
+           + w_toeoff·toeoff + w_pushoff·pushoff + w_crouch·crouch + w_landing·landing + w_scuff·scuff
 
 * ``fall``: fraction of the horizon lost to a fall (0 for a full walk);
 * ``speed``: time-weighted mean over completed footsteps of ``min(1, (e / speed_scale)²)``, ``e`` the
@@ -40,6 +40,9 @@
   squared ankle dorsiflexion beyond ``landing_ankle_max`` (deg²): adults land on a nearly straight knee
   (~5°) and a neutral ankle; the push-off walks land at 22° and 11° and stay flexed through loading
   response (most of their joint-angle RMSE is that offset).
+* ``scuff``: the swing feet's taps (contacts shorter than ``MIN_STANCE_S``: a toe catching the ground)
+  per second of the horizon (1/s): a foot that does not clear the ground trips the walk as soon as the
+  swing ankle is held nearer neutral (session 15: the `ankle_tgt` 1.0 edit of the 1.45 m/s walk).
 
 Time means are taken over the whole horizon, so time not walked (after a fall) counts as zero in them and is
 charged by ``fall`` instead. Foot strikes and foot offs are :mod:`gaitsim.contact`'s, debounced as a
@@ -78,6 +81,7 @@ TERMS = (
     "pushoff",
     "crouch",
     "landing",
+    "scuff",
 )
 
 
@@ -126,6 +130,7 @@ class GaitMeasures:
         self._toeoff_sum = 0.0
         self._toeoffs = 0
         self._pushoff_sum = self._crouch_sum = self._landing_sum = 0.0
+        self._taps = 0
         self._survived = 0.0
 
     def update(self, obs: Observation, excitation: np.ndarray, activation: np.ndarray, x: float) -> None:
@@ -163,11 +168,13 @@ class GaitMeasures:
         """Account a foot's settled events with the samples at the times they happened."""
         samples = self._samples[leg]
         for kind, when in events:
-            if kind == "strike":
+            if kind == "tap":
+                self._taps += 1
+            elif kind == "strike":
                 while samples[0][0] < when:  # what came before the contact began is swing
                     samples.pop(0)
                 self._strike(leg, *samples[0])
-            else:
+            else:  # a foot off
                 stance = [s for s in samples if s[0] < when]
                 at_off = next(s for s in samples if s[0] == when)
                 if self._struck[leg] and stance:
@@ -251,6 +258,7 @@ class GaitMeasures:
             "pushoff": self._pushoff_sum / self._toeoffs if self._toeoffs else 0.0,
             "crouch": self._crouch_sum / self._toeoffs if self._toeoffs else 0.0,
             "landing": self._landing_sum / self._strikes if self._strikes else 0.0,
+            "scuff": self._taps / T,
         }
 
     def weighted(self) -> dict[str, float]:
@@ -272,6 +280,7 @@ class GaitMeasures:
             "pushoff": c.w_pushoff,
             "crouch": c.w_crouch,
             "landing": c.w_landing,
+            "scuff": c.w_scuff,
         }
         return {k: -w[k] * v for k, v in self.raw().items()}
 
