@@ -160,8 +160,12 @@ class GaitMeasures:
                 self._grf += over * over * dt
             contact = self._contacts[leg]
             events = contact.update(t, load > CONTACT_LOAD)
-            self._samples[leg].append((t, x, load, knee, dorsi))
-            self._settle(leg, events)
+            samples = self._samples[leg]
+            samples.append((t, x, load, knee, dorsi))
+            if events:
+                self._settle(leg, events)
+            if not contact.engaged:
+                samples.clear()  # swing, or a tap just settled: nothing here can become a stance
         self._pelvis += obs.theta * obs.theta * dt
 
     def _settle(self, leg: int, events: list[tuple[str, float]]) -> None:
@@ -170,9 +174,7 @@ class GaitMeasures:
         for kind, when in events:
             if kind == "tap":
                 self._taps += 1
-            elif kind == "strike":
-                while samples[0][0] < when:  # what came before the contact began is swing
-                    samples.pop(0)
+            elif kind == "strike":  # the samples begin where its contact began (kept from there)
                 self._strike(leg, *samples[0])
             else:  # a foot off
                 stance = [s for s in samples if s[0] < when]
@@ -180,10 +182,9 @@ class GaitMeasures:
                 if self._struck[leg] and stance:
                     self._toeoff(stance, at_off[4])
                 self._struck[leg] = False
-        contact = self._contacts[leg]
-        if not contact.in_stance:  # in swing, only a contact that began may still become a stance
-            since = contact.candidate_since
-            samples[:] = [] if since is None else [s for s in samples if s[0] >= since]
+        since = self._contacts[leg].candidate_since
+        if since is not None:  # an off or a tap settled as a new contact began: keep only the new one
+            samples[:] = [s for s in samples if s[0] >= since]
 
     def _strike(self, leg: int, t: float, x: float, load: float, knee: float, dorsi: float) -> None:
         cfg = self.cfg
