@@ -172,8 +172,8 @@ class OptimizerConfig:
     patience: int = 0
     #: > 0: after the last generation, the best candidates of the last `selection_pool` generations, the
     #: best ever and CMA-ES's distribution mean each walk this many fresh trials (the first unperturbed,
-    #: the others disturbed as the perturbed evaluations are) and the one with the highest mean reward is
-    #: the result. The best single sample of a noisy fitness is its luckiest, not its most robust (the
+    #: the others disturbed as the perturbed evaluations are) and the one that falls least (then: the highest
+    #: mean reward) is the result. The best single sample of a noisy fitness is its luckiest, not its most robust (the
     #: winner's curse; pycma names the mean its best estimate). 0 = the best sample, as before
     selection_trials: int = 0
     selection_pool: int = 8

@@ -11,7 +11,13 @@ from gaitsim.optimize.cmaes import Optimizer, optimize
 from gaitsim.optimize.evaluate import generation_trials
 from gaitsim.optimize.executors import InlineExecutor
 from gaitsim.optimize.job import optimize_to_results
-from gaitsim.optimize.selection import SELECTION_STREAM, select_robust, selection_pool
+from gaitsim.optimize.selection import (
+    SELECTION_STREAM,
+    PoolMember,
+    most_robust,
+    select_robust,
+    selection_pool,
+)
 from gaitsim.results import read_results
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.rollout import run_episode
@@ -53,19 +59,35 @@ def test_the_pool_is_the_mean_the_best_and_the_last_generations_bests(finished):
     assert not any(np.array_equal(pool[0][1], g.params) for g in st.generation_bests)
 
 
-def test_the_winner_has_the_highest_mean_reward_over_the_trials_recomputed_walk_by_walk(finished):
+def _member(label: str, reward: float, falls: int) -> PoolMember:
+    return PoolMember(label, np.zeros(1), np.zeros(1), reward, falls, 1.0)
+
+
+def test_falls_rank_before_the_mean_reward():
+    # run C9's case: walking hyperextended costs nearly a fall, so a member falling 8 of 8 trials late
+    # out-scored one falling 1 of 8
+    pool = [_member("mean", -900.0, 1), _member("best", -850.0, 8), _member("generation 3", -950.0, 1)]
+    assert most_robust(pool) == 0
+    # among equal falls the mean reward decides; among equal both, the earlier member
+    assert most_robust([_member("a", -5.0, 0), _member("b", -1.0, 0), _member("c", -1.0, 0)]) == 1
+    assert most_robust([_member("a", -5.0, 2), _member("b", -1.0, 3)]) == 0
+
+
+def test_the_winner_falls_least_then_scores_highest_recomputed_walk_by_walk(finished):
     sel = select_robust(finished, InlineExecutor())
     span = finished.space.init.upper - finished.space.init.lower
     trials = generation_trials(SMOKE, SELECTION_STREAM, span, count=3)
     assert len(trials) == 3 and trials[0].perturbation is None
     assert all(t.perturbation is not None and np.any(t.offset != 0) for t in trials[1:])
-    expected = []
+    expected, falls = [], []
     for m in sel.pool:
         outs = [run_episode(SMOKE, m.params, m.init + t.offset, perturbation=t.perturbation) for t in trials]
         expected.append(np.mean([o.reward for o in outs]))
-        assert m.falls == sum(o.fell for o in outs)
+        falls.append(sum(o.fell for o in outs))
     assert [m.reward for m in sel.pool] == pytest.approx(expected, abs=1e-9)
-    assert sel.chosen == int(np.argmax(expected))
+    assert [m.falls for m in sel.pool] == falls
+    fewest = [k for k in range(len(falls)) if falls[k] == min(falls)]
+    assert sel.chosen == max(fewest, key=lambda k: expected[k])
     # the pool's rewards differ, so the choice means something
     assert len(set(np.round(expected, 6))) > 1
 
@@ -84,7 +106,7 @@ def test_the_results_file_ships_the_winner_and_names_it(tmp_path):
     back = read_results(out)
     prov = back.provenance
     scores = prov["selection"]
-    winner = max(scores, key=lambda m: m["reward"])
+    winner = min(scores, key=lambda m: (m["falls"], -m["reward"]))
     assert prov["selected"] == winner["label"]
     assert prov["selection_trials"] == 3
     # the shipped walk is the winner's unperturbed walk, replayed

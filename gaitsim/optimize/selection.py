@@ -7,8 +7,11 @@ survived 88/67.5/58 % of ``gaitsim robustness``'s three tests, CMA-ES's distribu
 checkpoint 100/87.5/100 %. So after the last generation a small pool — the best of each of the last
 ``optimizer.selection_pool`` generations, the best ever, and the distribution mean (pycma's
 ``xfavorite``) — walks ``optimizer.selection_trials`` fresh trials each (common to the pool, drawn
-like the fitness's) and the highest mean reward wins. The pool is re-scored on the scenario's full
-task, so the horizon curriculum's short generations compete fairly.
+like the fitness's) and the member that falls least wins, the highest mean reward breaking ties. Falls
+rank first because a mean reward can prefer a walk that always falls late over one that rarely falls:
+session 15's run C9 (``w_knee`` 15, where walking hyperextended costs nearly as much as a fall)
+selected a member that fell in 8 of 8 trials over one that fell in 1 of 8. The pool is re-scored on
+the scenario's full task, so the horizon curriculum's short generations compete fairly.
 """
 
 from __future__ import annotations
@@ -65,9 +68,15 @@ def selection_pool(optimizer: Optimizer) -> list[tuple[str, np.ndarray, np.ndarr
     return pool
 
 
+def most_robust(members: tuple[PoolMember, ...] | list[PoolMember]) -> int:
+    """Index of the member with the fewest falls; among those the highest mean reward; then the earlier
+    member (so the distribution mean before any sample)."""
+    return min(range(len(members)), key=lambda k: (members[k].falls, -members[k].reward, k))
+
+
 def select_robust(optimizer: Optimizer, executor: Executor) -> Selection:
-    """Score :func:`selection_pool` on ``optimizer.selection_trials`` common trials of the full task; the
-    highest mean reward wins (ties: the earlier member, so the mean before any sample)."""
+    """Score :func:`selection_pool` on ``optimizer.selection_trials`` common trials of the full task and
+    choose :func:`most_robust`."""
     scenario = optimizer.scenario
     n = scenario.optimizer.selection_trials
     span = optimizer.space.init.upper - optimizer.space.init.lower
@@ -80,5 +89,4 @@ def select_robust(optimizer: Optimizer, executor: Executor) -> Selection:
         PoolMember(label, p, i, e.reward, e.falls, e.speed)
         for (label, p, i), e in zip(pool, evals, strict=True)
     )
-    chosen = int(np.argmax([m.reward for m in members]))
-    return Selection(n, members, chosen)
+    return Selection(n, members, most_robust(members))
