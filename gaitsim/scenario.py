@@ -43,6 +43,8 @@ class ControllerConfig:
     stance_bias: bool = False
     #: one more searched parameter, TA_5_ST: the fraction of TA's ankle servo acting in stance
     ta_stance: bool = False
+    #: one more searched parameter, TA_10_OFF: TA's servo target moved toward plantarflexion in late swing
+    ta_late_swing: bool = False
 
 
 @dataclass(frozen=True)
@@ -172,9 +174,9 @@ class OptimizerConfig:
     patience: int = 0
     #: > 0: after the last generation, the best candidates of the last `selection_pool` generations, the
     #: best ever and CMA-ES's distribution mean each walk this many fresh trials (the first unperturbed,
-    #: the others disturbed as the perturbed evaluations are) and the one that falls least (then: the highest
-    #: mean reward) is the result. The best single sample of a noisy fitness is its luckiest, not its most robust (the
-    #: winner's curse; pycma names the mean its best estimate). 0 = the best sample, as before
+    #: the others disturbed as the perturbed evaluations are) and the one that falls least (then: the
+    #: highest mean reward) is the result. The best single sample of a noisy fitness is its luckiest, not
+    #: its most robust (the winner's curse; pycma names the mean its best estimate). 0 = the best sample
     selection_trials: int = 0
     selection_pool: int = 8
     #: narrower search bounds: parameter name -> normalized lower / upper bound (controller parameters of

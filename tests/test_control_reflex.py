@@ -395,6 +395,43 @@ def test_stance_bias_adds_its_pre_stimulation_in_stance_only():
         ReflexController(p)
 
 
+# --------------------------------------------------------------------------- ta_late_swing option
+def test_ta_late_swing_moves_the_servo_target_in_the_hold_phase_only():
+    from gaitsim.control.parameters import TA_LATE_SWING_PARAMS, controller_params
+
+    table = controller_params(ta_late_swing=True)
+    assert table.names[37:] == TA_LATE_SWING_PARAMS.names == ("TA_10_OFF",)
+    assert controller_params(ta_stance=True, ta_late_swing=True).names[-2:] == ("TA_5_ST", "TA_10_OFF")
+    # the left leg swings through stop_leg into hold_leg (as in the sub-phase test) with its ankle at
+    # 100 deg (10 deg plantarflexion); ankle_tgt nominal = 80 deg, TA_10_OFF p = 1.5 -> +15 deg in hold
+    k, alpha_tgt, alpha_delta = D(140) - 0.01, D(75), D(5)
+    hip = lambda alpha: alpha + 0.5 * k  # noqa: E731
+    ankle = {"phi_ankle": D(100)}
+    s3 = {"phi_knee": k, "phi_hip": hip(alpha_tgt + alpha_delta - 0.01), "dphi_hip": -1.0, **ankle}
+    s4 = {"phi_knee": k, "phi_hip": hip(alpha_tgt - 0.01), "dphi_hip": -1.0, **ankle}
+    s5 = dict(s4, dphi_hip=0.01)
+    early = ({"phi_knee": PI, **ankle}, {"phi_knee": k, **ankle}, s3, s4)
+    gains = np.concatenate([params(TA_5_PG=1.0), [1.5]])
+    right_stance_ankle = {"phi_ankle": (D(100), D(100))}
+
+    def steps(*states):
+        return [obs(load=(1.0, 0.0), **{**_left(st), **right_stance_ankle}) for st in states]
+
+    ctrl, u = run(gains, *steps(*early), ta_late_swing=True)
+    assert not ctrl.legs[L].hold_leg
+    assert excitation(u, "tib_ant", L) == pytest.approx(0.01 + 2.0 * D(20))  # before hold: ankle_tgt
+    ctrl, u = run(gains, *steps(*early, s5), ta_late_swing=True)
+    assert ctrl.legs[L].hold_leg and ctrl.physical("TA_10_OFF") == pytest.approx(D(15))
+    assert excitation(u, "tib_ant", L) == pytest.approx(0.01 + 2.0 * D(5))  # 100 - (80 + 15) deg
+    assert excitation(u, "tib_ant", R) == pytest.approx(0.01 + 2.0 * D(20))  # the stance leg: unchanged
+    # at its nominal 0 the option is the paper's law, bit for bit
+    _, u0 = run(np.concatenate([params(TA_5_PG=1.0), [0.0]]), *steps(*early, s5), ta_late_swing=True)
+    _, u_paper = run(params(TA_5_PG=1.0), *steps(*early, s5))
+    np.testing.assert_array_equal(u0, u_paper)
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(params(), ta_late_swing=True)
+
+
 # ------------------------------------------------------------------------------- ta_stance option
 def test_ta_stance_scales_the_tibialis_servo_in_stance_only():
     from gaitsim.control.parameters import TA_STANCE_PARAMS, controller_params

@@ -11,8 +11,9 @@ from gaitsim.optimize.cmaes import Optimizer, optimize
 from gaitsim.optimize.executors import InlineExecutor, make_executor
 from gaitsim.optimize.job import checkpoint_path, optimize_to_results
 from gaitsim.optimize.space import SearchSpace
+from gaitsim.paths import reference_file
 from gaitsim.results import read_results
-from gaitsim.scenario import Scenario
+from gaitsim.scenario import Scenario, scenario_from_toml
 
 SMOKE = Scenario(name="smoke").replace(
     task={"duration": 1.0}, optimizer={"popsize": 6, "generations": 3, "seed": 5}
@@ -201,14 +202,43 @@ def test_fit_carries_controller_values_over_by_name_between_option_tables():
     both = SearchSpace.for_scenario(s.replace(controller={"stance_bias": True, "ta_stance": True}))
     ta_only = controller_params(ta_stance=True)
     seed = np.linspace(0.5, 1.5, len(ta_only))  # 37 gains + TA_5_ST, all distinct
-    fitted = dict(zip(both.control.names, both.fit(seed), strict=True))
+    fitted = dict(zip(both.control.names, both.fit(seed, ta_only.names), strict=True))
     assert fitted["TA_5_ST"] == seed[-1]  # not shifted into the stance-bias slots
     assert [fitted[n] for n in ta_only.names[:37]] == list(seed[:37])
     assert fitted["SOL_0_ST"] == 0.1  # the new option's nominal
     plain = SearchSpace.for_scenario(s)
-    np.testing.assert_array_equal(plain.fit(seed), seed[:37])  # the extra value is dropped
+    np.testing.assert_array_equal(plain.fit(seed, ta_only.names), seed[:37])  # the extra value is dropped
+    # 38 values are ta_stance's or ta_late_swing's: without names they are refused, not guessed
+    with pytest.raises(ValueError, match="fit 2 controller configurations"):
+        plain.fit(seed)
+    late = SearchSpace.for_scenario(s.replace(controller={"ta_late_swing": True}))
+    fitted = dict(zip(late.control.names, late.fit(seed, ta_only.names), strict=True))
+    assert fitted["TA_10_OFF"] == 0.0 and "TA_5_ST" not in fitted  # nominal: the paper's servo
+    # a vector of the space's own length is in its layout; 40 values are stance_bias's alone
+    np.testing.assert_array_equal(late.fit(seed), seed)
+    bias = controller_params(stance_bias=True)
+    assert list(both.fit(np.ones(len(bias)))[-1:]) == [1.0]  # TA_5_ST at its nominal
     with pytest.raises(ValueError, match="match no controller configuration"):
         plain.fit(seed[:30])
+
+
+def test_a_seed_file_of_another_configuration_is_mapped_by_its_own_scenario(tmp_path):
+    """``optimizer.start`` from a ta_stance solution into a ta_late_swing search keeps each value's
+    meaning: the file's scenario names its 38th value TA_5_ST, which the new table does not have."""
+    import dataclasses
+
+    from gaitsim.optimize.job import load_start
+    from gaitsim.results import write_results
+
+    src = read_results(reference_file("solutions", "speed_1.45.h5"))
+    scen = scenario_from_toml(src.scenario_toml).replace(controller={"ta_stance": True})
+    seeded = tmp_path / "ta_stance.h5"
+    params = np.concatenate([src.params, [0.4]])
+    write_results(seeded, dataclasses.replace(src, params=params, scenario_toml=scen.to_toml()))
+    late = SearchSpace.for_scenario(scen.replace(controller={"ta_stance": False, "ta_late_swing": True}))
+    got, init = load_start(seeded, late)
+    np.testing.assert_array_equal(got, np.concatenate([src.params, [0.0]]))
+    np.testing.assert_array_equal(init, src.init_state)
 
 
 def test_a_checkpoint_from_before_newer_fields_resumes_with_their_defaults(tmp_path):

@@ -9,6 +9,7 @@ can be used as a CMA-ES start point.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 from gaitsim.params import ParamSpec, ParamTable
@@ -134,23 +135,65 @@ TA_STANCE_PARAMS = ParamTable(
 """Extra searched parameter of the ``ta_stance`` controller option, appended after the others."""
 
 
-def controller_params(*, stance_bias: bool = False, ta_stance: bool = False) -> ParamTable:
-    """The searched controller table of a controller configuration: the 37, then ``stance_bias``'s three
-    and ``ta_stance``'s one where those options are on."""
-    if not (stance_bias or ta_stance):
+TA_LATE_SWING_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name="TA_10_OFF",
+            nominal=0.0,
+            lower=0.0,
+            upper=3.0,
+            scale=10.0 * _DEG,
+            unit="rad",
+            doc="Late swing (the hold phase, M10): tibialis anterior's servo target moved this far toward "
+            "plantarflexion from ankle_tgt (option ta_late_swing). 0 = the paper's law; the swing foot is "
+            "held up for toe clearance and lowered before it lands. Physical = p*10 deg; bounds 0..30 deg.",
+        )
+    ]
+)
+"""Extra searched parameter of the ``ta_late_swing`` controller option, appended after the others."""
+
+#: the controller options that add searched parameters, in the order their parameters are appended
+CONTROLLER_OPTIONS: dict[str, ParamTable] = {
+    "stance_bias": STANCE_BIAS_PARAMS,
+    "ta_stance": TA_STANCE_PARAMS,
+    "ta_late_swing": TA_LATE_SWING_PARAMS,
+}
+
+
+def controller_params(
+    *, stance_bias: bool = False, ta_stance: bool = False, ta_late_swing: bool = False
+) -> ParamTable:
+    """The searched controller table of a controller configuration: the 37, then each option's
+    parameters (:data:`CONTROLLER_OPTIONS` order) where that option is on."""
+    on = {"stance_bias": stance_bias, "ta_stance": ta_stance, "ta_late_swing": ta_late_swing}
+    if not any(on.values()):
         return CONTROL_PARAMS
     specs = CONTROL_PARAMS.specs
-    specs += STANCE_BIAS_PARAMS.specs if stance_bias else ()
-    specs += TA_STANCE_PARAMS.specs if ta_stance else ()
+    for option, table in CONTROLLER_OPTIONS.items():
+        specs += table.specs if on[option] else ()
     return ParamTable(specs)
 
 
+def controller_table(options: object) -> ParamTable:
+    """The table of a scenario's ``[controller]`` section (anything with the option flags as
+    attributes): one place that knows which options add parameters."""
+    return controller_params(**{name: bool(getattr(options, name)) for name in CONTROLLER_OPTIONS})
+
+
 def controller_params_of_size(n_values: int) -> ParamTable:
-    """The controller table that has ``n_values`` parameters: each combination of options has its own
-    length (37, 38, 40, 41), so a stored parameter vector says which configuration it belongs to."""
-    for stance_bias in (False, True):
-        for ta_stance in (False, True):
-            table = controller_params(stance_bias=stance_bias, ta_stance=ta_stance)
-            if len(table) == n_values:
-                return table
-    raise ValueError(f"params: {n_values} controller values match no controller configuration")
+    """The controller table that has ``n_values`` parameters, where only one configuration has that
+    length (37 is always the paper's; 38 is ``ta_stance`` or ``ta_late_swing``, so a 38-value vector needs
+    its scenario to say which: :func:`controller_params` of that scenario's options)."""
+    matches = [
+        table
+        for flags in itertools.product((False, True), repeat=len(CONTROLLER_OPTIONS))
+        if len(table := controller_params(**dict(zip(CONTROLLER_OPTIONS, flags, strict=True)))) == n_values
+    ]
+    if not matches:
+        raise ValueError(f"params: {n_values} controller values match no controller configuration")
+    if len(matches) > 1:
+        raise ValueError(
+            f"params: {n_values} controller values fit {len(matches)} controller configurations; "
+            "the scenario's controller options must say which"
+        )
+    return matches[0]

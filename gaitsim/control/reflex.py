@@ -98,9 +98,10 @@ class ReflexController:
         control_dt: float = 0.01,
         stance_bias: bool = False,
         ta_stance: bool = False,
+        ta_late_swing: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
-        table = controller_params(stance_bias=stance_bias, ta_stance=ta_stance)
+        table = controller_params(stance_bias=stance_bias, ta_stance=ta_stance, ta_late_swing=ta_late_swing)
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
         if not np.all(np.isfinite(p)):
@@ -117,7 +118,9 @@ class ReflexController:
         self._bias = self._physical[n : n + 3] if stance_bias else (0.0, 0.0, 0.0)
         #: fraction of TA's ankle servo acting in stance (``ta_stance`` option); 1 = the paper's law, and
         #: multiplying by 1.0 is exact, so without the option the law is unchanged bit for bit
-        self._ta_stance = self._physical[-1] if ta_stance else 1.0
+        self._ta_stance = self._physical[table.index("TA_5_ST")] if ta_stance else 1.0
+        #: late-swing shift of TA's servo target toward plantarflexion (``ta_late_swing`` option), rad
+        self._ta_late = self._physical[table.index("TA_10_OFF")] if ta_late_swing else 0.0
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -316,7 +319,10 @@ class ReflexController:
             gas += self._bias[2] + max(gas_2_fg * sa[i + _F_GAS], 0.0)
             sol_1 = max(sol_1_fg * sa[i + _F_SOL], 0.0)
             sol += self._bias[1] + sol_1
-        ta_servo = max(ta_5_pg * (sa[i + _PHI_ANKLE] - ankle_tgt), 0.0)
+        # ta_late_swing: in the hold phase the target moves toward plantarflexion (hold_leg is swing only);
+        # without the option the target is ankle_tgt itself, so the paper's law is unchanged bit for bit
+        servo_tgt = ankle_tgt + self._ta_late if hold_leg else ankle_tgt
+        ta_servo = max(ta_5_pg * (sa[i + _PHI_ANKLE] - servo_tgt), 0.0)
         if stance:
             ta = base + self._ta_stance * ta_servo - max(ta_5_g_sol * sol_1, 0.0)
         else:

@@ -14,13 +14,14 @@ from pathlib import Path
 import numpy as np
 
 import gaitsim
+from gaitsim.control.parameters import controller_table
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
 from gaitsim.optimize.defaults import resolve_start
 from gaitsim.optimize.selection import Selection, select_robust
 from gaitsim.optimize.space import SearchSpace, nominal_start
 from gaitsim.results import Results, read_results, write_results
-from gaitsim.scenario import Scenario
+from gaitsim.scenario import Scenario, scenario_from_toml
 from gaitsim.simulation.replay import outcome_to_results
 from gaitsim.simulation.rollout import run_episode
 
@@ -31,10 +32,14 @@ def checkpoint_path(out: str | Path) -> Path:
     return out.with_name(out.name + ".ckpt")
 
 
-def load_start(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """(params, init_state) of a solution or results file, for ``--init``."""
+def load_start(path: str | Path, space: SearchSpace | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(params, init_state) of a solution or results file, for ``--init``; with ``space``, the controller
+    values mapped onto its table by name (the file's own scenario says which options they belong to)."""
     res = read_results(path)
-    return res.params, res.init_state
+    if space is None:
+        return res.params, res.init_state
+    names = controller_table(scenario_from_toml(res.scenario_toml, source=str(path)).controller).names
+    return space.fit(res.params, names), res.init_state
 
 
 def start_point(start: str, space: SearchSpace | None = None) -> tuple[np.ndarray, np.ndarray] | None:
@@ -44,7 +49,7 @@ def start_point(start: str, space: SearchSpace | None = None) -> tuple[np.ndarra
         return None
     if start == "nominal":
         return nominal_start(space)
-    return load_start(resolve_start(start))
+    return load_start(resolve_start(start), space)
 
 
 def optimize_to_results(

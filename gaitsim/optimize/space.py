@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitsim.control import CONTROL_PARAMS
-from gaitsim.control.parameters import controller_params, controller_params_of_size
+from gaitsim.control.parameters import controller_params_of_size, controller_table
 from gaitsim.errors import ConfigError
 from gaitsim.params import ParamTable
 from gaitsim.paths import reference_file
@@ -47,9 +47,7 @@ class SearchSpace:
         """The space a scenario searches: its controller options decide the controller table, and
         ``optimizer.lower``/``upper`` narrow named bounds (e.g. to keep a reflex loop gain below 1)."""
         o = scenario.optimizer
-        control = controller_params(
-            stance_bias=scenario.controller.stance_bias, ta_stance=scenario.controller.ta_stance
-        )
+        control = controller_table(scenario.controller)
         if not (o.lower or o.upper):
             return cls(control=control)
         known = set(control.names) | set(INIT_STATE_PARAMS.names)
@@ -60,12 +58,18 @@ class SearchSpace:
             control=_narrowed(control, o.lower, o.upper), init=_narrowed(INIT_STATE_PARAMS, o.lower, o.upper)
         )
 
-    def fit(self, params: np.ndarray) -> np.ndarray:
-        """Controller ``params`` of another table length made to fit this one: extra options' parameters
+    def fit(self, params: np.ndarray, names: tuple[str, ...] | None = None) -> np.ndarray:
+        """Controller ``params`` of another configuration made to fit this one: extra options' parameters
         take their nominal values (a 37-value solution seeds a run with ``stance_bias``), or are dropped;
-        shared names keep their values whichever options either side has."""
+        shared names keep their values whichever options either side has. ``names`` are the values'
+        parameter names (from the scenario that found them); without them a vector of this table's length
+        is taken to be in its layout, and another length must identify one configuration."""
         p = np.asarray(params, dtype=float)
-        given = dict(zip(controller_params_of_size(p.size).names, p, strict=True))
+        if names is None:
+            if p.size == len(self.control):
+                return p.copy()
+            names = controller_params_of_size(p.size).names
+        given = dict(zip(names, p, strict=True))
         names, nominal = self.control.names, self.control.nominal
         return np.array([given.get(name, nom) for name, nom in zip(names, nominal, strict=True)])
 

@@ -146,6 +146,7 @@ def run_episode(
         control_dt=ep.control_dt,
         stance_bias=scenario.controller.stance_bias,
         ta_stance=scenario.controller.ta_stance,
+        ta_late_swing=scenario.controller.ta_late_swing,
     )
     objective = make_objective(scenario, dt=ep.control_dt, horizon=horizon, gait_model=gm)
     disturb = None
