@@ -9,12 +9,17 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
 from gaitsim.analysis import load_cycles
+from gaitsim.analysis.candidates import checkpoint_candidates, rank_candidates, replay_candidate
 from gaitsim.analysis.human_likeness import assess_human_likeness
-from gaitsim.results import read_results
+from gaitsim.errors import InputFileError
+from gaitsim.optimize.executors import make_executor
+from gaitsim.results import read_results, write_results
 from gaitsim.simulation.replay import replay_file
+from gaitsim_cli.options import JsonOption, QuietOption, WorkersOption
 
 
 def quality_cmd(
@@ -56,5 +61,91 @@ def quality_cmd(
         raise typer.Exit(1)
 
 
+def candidates_cmd(
+    run: Annotated[
+        Path, typer.Argument(help="An optimization's checkpoint (OUT.h5.ckpt), or its OUT.h5 beside it.")
+    ],
+    duration: Annotated[float, typer.Option(help="Seconds each candidate's replay walks.")] = 20.0,
+    top: Annotated[int, typer.Option(help="Rows to show, best first (0 = all).")] = 10,
+    output: Annotated[
+        Path | None,
+        typer.Option("-o", "--output", help="Write the first-ranked candidate's walk here (.h5)."),
+    ] = None,
+    workers: WorkersOption = None,
+    json_out: JsonOption = False,
+    quiet: QuietOption = False,
+) -> None:
+    """Every generation's best of a run, replayed and measured against normal adults, most human-like first
+    (no fall, then fewest missed rules, then higher reward): the reward is not the judge of a walk."""
+    ckpt = (
+        run
+        if run.suffix == ".ckpt" or not run.with_name(run.name + ".ckpt").exists()
+        else (run.with_name(run.name + ".ckpt"))
+    )
+    scenario, candidates = checkpoint_candidates(ckpt)
+    if not candidates:
+        raise InputFileError("holds no finished generation", ckpt)
+    progress = Progress(
+        TextColumn("[bold]candidates"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        disable=quiet or json_out,
+    )
+    with progress, make_executor(workers=workers) as executor:
+        task = progress.add_task("replays", total=len(candidates))
+        ranked = rank_candidates(
+            scenario, candidates, executor, duration=duration, on_done=lambda _: progress.advance(task)
+        )
+    if output is not None:
+        write_results(output, replay_candidate(scenario, ranked[0].candidate, duration))
+    rows = ranked if top <= 0 else ranked[:top]
+    if json_out:
+        payload = [
+            {
+                "generation": q.candidate.generation,
+                "reward": q.candidate.reward,
+                "fell": q.fell,
+                "duration_s": q.duration,
+                "speed_m_s": q.speed,
+                "misses": list(q.quality.misses) if q.quality is not None else None,
+            }
+            for q in rows
+        ]
+        typer.echo(json.dumps({"checkpoint": str(ckpt), "candidates": payload}, indent=2))
+        return
+    table = Table(title=f"{ckpt.name}: {len(candidates)} generation bests, most human-like first")
+    for col in (
+        "generation",
+        "reward",
+        "walked (s)",
+        "speed (m/s)",
+        "misses",
+        "RMSE hip/knee/ankle (deg, right)",
+    ):
+        table.add_column(col)
+    for q in rows:
+        side = q.quality.sides.get("r") if q.quality is not None else None
+        rmse = (
+            "/".join(f"{side.rmse.get(k, float('nan')):.1f}" for k in ("hip", "knee", "ankle"))
+            if side
+            else "-"
+        )
+        table.add_row(
+            str(q.candidate.generation),
+            f"{q.candidate.reward:.1f}",
+            f"{q.duration:.1f}" + (" fell" if q.fell else ""),
+            f"{q.speed:.2f}",
+            str(q.misses) if q.quality is not None else "no cycles",
+            rmse,
+        )
+    console = Console()
+    console.print(table)
+    if output is not None:
+        console.print(f"wrote generation {ranked[0].candidate.generation}'s walk to {output}")
+
+
 def register(app: typer.Typer) -> None:
     app.command("quality")(quality_cmd)
+    app.command("candidates")(candidates_cmd)

@@ -237,17 +237,7 @@ class Optimizer:
     @classmethod
     def resume(cls, path: str | Path, scenario: Scenario) -> Optimizer:
         """Continue the run saved at ``path``; ``scenario`` must be the same run (budget may grow)."""
-        path = Path(path)
-        try:
-            payload = pickle.loads(path.read_bytes())
-            state: OptimizationState = payload["state"]
-            version = payload["version"]
-        except FileNotFoundError:
-            raise InputFileError("no checkpoint to resume from", path) from None
-        except Exception as exc:  # pickle raises many types on a damaged file
-            raise InputFileError(f"damaged checkpoint ({type(exc).__name__})", path) from None
-        if version != CHECKPOINT_VERSION:
-            raise InputFileError(f"checkpoint version {version} is not {CHECKPOINT_VERSION}", path)
+        state = read_checkpoint(path)
         if _scenario_key(state.scenario_toml) != _scenario_key(scenario.to_toml()):
             raise ConfigError(
                 "checkpoint belongs to a different scenario (only optimizer.generations may change "
@@ -255,8 +245,24 @@ class Optimizer:
                 path,
             )
         state.scenario_toml = scenario.to_toml()
-        _fill_missing_fields(state)
         return cls(scenario, state=state)
+
+
+def read_checkpoint(path: str | Path) -> OptimizationState:
+    """The optimization state saved at ``path`` (fields added since it was written at their defaults)."""
+    path = Path(path)
+    try:
+        payload = pickle.loads(path.read_bytes())
+        state: OptimizationState = payload["state"]
+        version = payload["version"]
+    except FileNotFoundError:
+        raise InputFileError("no checkpoint to resume from", path) from None
+    except Exception as exc:  # pickle raises many types on a damaged file
+        raise InputFileError(f"damaged checkpoint ({type(exc).__name__})", path) from None
+    if version != CHECKPOINT_VERSION:
+        raise InputFileError(f"checkpoint version {version} is not {CHECKPOINT_VERSION}", path)
+    _fill_missing_fields(state)
+    return state
 
 
 def _fill_missing_fields(state: OptimizationState) -> None:
