@@ -89,3 +89,7 @@ def test_a_file_that_is_no_checkpoint_is_one_line_error(tmp_path):
     r = runner.invoke(app, ["candidates", str(junk)])
     assert r.exit_code == 2
     assert r.output.strip().splitlines() == [f"gaitsim: error: {junk}: damaged checkpoint (UnpicklingError)"]
+    missing = tmp_path / "none.h5"
+    r = runner.invoke(app, ["candidates", str(missing)])
+    assert r.exit_code == 2
+    assert r.output.strip().splitlines() == [f"gaitsim: error: {missing}: no checkpoint found"]

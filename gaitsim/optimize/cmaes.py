@@ -256,7 +256,7 @@ def read_checkpoint(path: str | Path) -> OptimizationState:
         state: OptimizationState = payload["state"]
         version = payload["version"]
     except FileNotFoundError:
-        raise InputFileError("no checkpoint to resume from", path) from None
+        raise InputFileError("no checkpoint found", path) from None
     except Exception as exc:  # pickle raises many types on a damaged file
         raise InputFileError(f"damaged checkpoint ({type(exc).__name__})", path) from None
     if version != CHECKPOINT_VERSION:
