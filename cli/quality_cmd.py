@@ -17,6 +17,7 @@ from gaitsim.analysis.candidates import checkpoint_candidates, rank_candidates, 
 from gaitsim.analysis.human_likeness import assess_human_likeness
 from gaitsim.errors import InputFileError
 from gaitsim.optimize.executors import make_executor
+from gaitsim.optimize.job import checkpoint_path
 from gaitsim.results import read_results, write_results
 from gaitsim.simulation.replay import replay_file
 from gaitsim_cli.options import JsonOption, QuietOption, WorkersOption
@@ -77,11 +78,8 @@ def candidates_cmd(
 ) -> None:
     """Every generation's best of a run, replayed and measured against normal adults, most human-like first
     (no fall, then fewest missed rules, then higher reward): the reward is not the judge of a walk."""
-    ckpt = (
-        run
-        if run.suffix == ".ckpt" or not run.with_name(run.name + ".ckpt").exists()
-        else (run.with_name(run.name + ".ckpt"))
-    )
+    beside = checkpoint_path(run)
+    ckpt = beside if run.suffix != ".ckpt" and beside.exists() else run
     scenario, candidates = checkpoint_candidates(ckpt)
     if not candidates:
         raise InputFileError("holds no finished generation", ckpt)

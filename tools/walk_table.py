@@ -9,18 +9,17 @@ For each file: best generation, replay of 20 s and of 60 s (fell at?), speed ove
 from __future__ import annotations
 
 import sys
-import tempfile
 from pathlib import Path
 
-from gaitsim.analysis import load_cycles
 from gaitsim.analysis.human_likeness import assess_human_likeness
+from gaitsim.analysis.sources import results_cycles
 from gaitsim.model import COORDINATES
-from gaitsim.results import read_results, write_results
+from gaitsim.results import read_results
 from gaitsim.simulation.replay import replay
 from gaitsim.walking import final_speed
 
 
-def row(path: str, tmp: Path) -> str:
+def row(path: str) -> str:
     src = read_results(path)
     best = src.provenance.get("best_generation", "?")
     r20 = replay(path, duration=20.0)
@@ -31,9 +30,10 @@ def row(path: str, tmp: Path) -> str:
     x = tr.qpos[:, COORDINATES.index("pelvis_tx")]
     speed = final_speed(tr.time, x, r20.duration)
     out = f"{Path(path).name}: best gen {best}; {walked}; {walked60}; {speed:.2f} m/s"
-    if r20.fell or r20.duration < 6:
+    cycles = None if r20.fell or r20.duration < 6 else results_cycles(r20)
+    if cycles is None:
         return out
-    h = assess_human_likeness(load_cycles(write_results(tmp / "r.h5", r20)))
+    h = assess_human_likeness(cycles)
     q, ql = h.sides["r"], h.sides["l"]
     out += (
         f"; cadence {q.cadence:.0f}; stance knee {q.stance_knee_min:.0f} ({ql.stance_knee_min:.0f}) deg;"
@@ -46,9 +46,8 @@ def row(path: str, tmp: Path) -> str:
 
 
 def main(paths: list[str]) -> None:
-    with tempfile.TemporaryDirectory() as tmp:
-        for p in paths:
-            print(row(p, Path(tmp)), flush=True)
+    for p in paths:
+        print(row(p), flush=True)
 
 
 if __name__ == "__main__":

@@ -11,7 +11,6 @@ generation). Robustness is not measured here — `gaitsim robustness` judges the
 
 from __future__ import annotations
 
-import tempfile
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -20,10 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from gaitsim.analysis.human_likeness import HumanLikeness, assess_human_likeness
-from gaitsim.analysis.sources import load_cycles
-from gaitsim.errors import InputFileError
+from gaitsim.analysis.sources import results_cycles
 from gaitsim.optimize.cmaes import read_checkpoint
-from gaitsim.results import Results, write_results
+from gaitsim.results import Results
 from gaitsim.scenario import Scenario, scenario_from_toml
 from gaitsim.simulation.replay import outcome_to_results
 from gaitsim.simulation.rollout import run_episode
@@ -78,12 +76,8 @@ def measure_candidate(job: tuple[Scenario, Candidate, float]) -> CandidateQualit
     """Replay one candidate and measure it (a top-level function, so any executor can run it)."""
     scenario, candidate, duration = job
     res = replay_candidate(scenario, candidate, duration)
-    with tempfile.TemporaryDirectory() as tmp:
-        path = write_results(Path(tmp) / "candidate.h5", res)
-        try:
-            quality: HumanLikeness | None = assess_human_likeness(load_cycles(path))
-        except InputFileError:  # no complete gait cycle: a walk that fell early
-            quality = None
+    cycles = results_cycles(res)  # None: no complete gait cycle, a walk that fell early
+    quality = assess_human_likeness(cycles) if cycles is not None else None
     speed = quality.speed if quality is not None else float("nan")
     return CandidateQuality(candidate, bool(res.fell), float(res.duration), float(speed), quality)
 

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import csv
 import io
-import tempfile
 from collections.abc import Sequence
 from concurrent.futures import Executor
 from pathlib import Path
@@ -31,10 +30,9 @@ import numpy as np
 from gaitsim.analysis.cycles import GaitCycles
 from gaitsim.analysis.robustness import TestSummary
 from gaitsim.atomic import write_text_atomic
-from gaitsim.errors import InputFileError
 from gaitsim.model import COORDINATES
 from gaitsim.model.weakness import weakness_label
-from gaitsim.results import Results, write_results
+from gaitsim.results import Results
 from gaitsim.walking import final_speed
 
 #: Column -> unit, in table order.
@@ -125,7 +123,7 @@ def condition_row(
     name: str, res: Results, robustness: Sequence[TestSummary] | None = None
 ) -> dict[str, float | str]:
     """Every column of :data:`COLUMNS` for one replayed walk ``res`` (with its trajectory)."""
-    from gaitsim.analysis import load_cycles
+    from gaitsim.analysis.sources import results_cycles
 
     if res.trajectory is None:
         raise ValueError("condition_row needs a replayed walk (results with a trajectory)")
@@ -138,11 +136,7 @@ def condition_row(
         "walked_s": res.duration,
         "speed": final_speed(tr.time, x, res.duration),
     }
-    with tempfile.TemporaryDirectory() as tmp:
-        try:
-            cycles = load_cycles(write_results(Path(tmp) / "walk.h5", res))
-        except InputFileError:  # no complete gait cycle (fell within a stride): only the fall to show
-            cycles = None
+    cycles = results_cycles(res)  # None: no complete gait cycle (fell within a stride), only the fall to show
     if cycles is not None:
         row.update(condition_figures(cycles))
     row["reward"] = float(res.reward.get("total", np.nan))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 from gaitsim.analysis.cycles import GaitCycles
@@ -9,6 +10,7 @@ from gaitsim.analysis.normative import normative_cycles, speed_class
 from gaitsim.analysis.segment import gait_cycles
 from gaitsim.contact import CONTACT_N
 from gaitsim.errors import ConfigError, InputFileError
+from gaitsim.results import Results, write_results
 
 NORMATIVE_PREFIX = "schwartz2008:"
 SIDES = {"r": ("r",), "l": ("l",), "both": ("r", "l")}
@@ -63,6 +65,16 @@ def load_cycles(
             raise InputFileError(f"no complete gait cycle (two strikes of one foot needed; {found})", source)
     cycles.sides = {s: c for s, c in cycles.sides.items() if s in keep}
     return cycles
+
+
+def results_cycles(res: Results) -> GaitCycles | None:
+    """Cycles of an in-memory replay, read as any results file is (through a temporary file); None when
+    it has no complete gait cycle (a walk that fell within a stride)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            return load_cycles(write_results(Path(tmp) / "walk.h5", res))
+        except InputFileError:
+            return None
 
 
 def _class_for(spec: str, speed: float | None, leg_length: float | None) -> str:

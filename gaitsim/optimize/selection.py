@@ -16,6 +16,7 @@ the scenario's full task, so the horizon curriculum's short generations compete 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 
@@ -68,7 +69,7 @@ def selection_pool(optimizer: Optimizer) -> list[tuple[str, np.ndarray, np.ndarr
     return pool
 
 
-def most_robust(members: tuple[PoolMember, ...] | list[PoolMember]) -> int:
+def most_robust(members: Sequence[PoolMember]) -> int:
     """Index of the member with the fewest falls; among those the highest mean reward; then the earlier
     member (so the distribution mean before any sample)."""
     return min(range(len(members)), key=lambda k: (members[k].falls, -members[k].reward, k))
