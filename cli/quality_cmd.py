@@ -40,7 +40,7 @@ def quality_cmd(
         typer.echo(json.dumps(h.as_dict(), indent=2))
     else:
         table = Table(title=f"{results.name}: {h.speed:.2f} m/s vs Schwartz 2008 {h.normative_class}")
-        for col in ("side", "R hip/knee/ankle", "RMSE (deg)", "offset (deg)", "cadence", "stance knee min"):
+        for col in ("side", "R hip/knee/ankle", "RMSE (deg)", "cadence", "stance knee min"):
             table.add_column(col)
         table.add_column("heel-first")
         table.add_column("vGRF peak/dip/peak (BW)")
@@ -49,14 +49,22 @@ def quality_cmd(
                 side,
                 "/".join(f"{q.r.get(k, float('nan')):.2f}" for k in ("hip", "knee", "ankle")),
                 "/".join(f"{q.rmse.get(k, float('nan')):.1f}" for k in ("hip", "knee", "ankle")),
-                "/".join(f"{q.offset.get(k, float('nan')):+.1f}" for k in ("hip", "knee", "ankle")),
                 f"{q.cadence:.0f}",
                 f"{q.stance_knee_min:.1f} deg",
                 f"{q.heel_first_pct:.0f} %",
                 f"{q.vgrf_peak1:.2f}/{q.vgrf_dip:.2f}/{q.vgrf_peak2:.2f}",
             )
+        offsets = Table(title="offset from normal: mean of walk minus norm (deg; flexion, dorsiflexion +)")
+        for col in ("side", "part of the cycle", "hip", "knee", "ankle"):
+            offsets.add_column(col)
+        for side, q in h.sides.items():
+            for part, values in (("whole", q.offset), ("stance", q.offset_stance), ("swing", q.offset_swing)):
+                offsets.add_row(
+                    side, part, *(f"{values.get(k, float('nan')):+.1f}" for k in ("hip", "knee", "ankle"))
+                )
         console = Console()
         console.print(table)
+        console.print(offsets)
         console.print("human-like: yes" if h.passed else "not yet human-like: " + "; ".join(h.misses))
     if not h.passed:
         raise typer.Exit(1)

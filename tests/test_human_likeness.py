@@ -74,3 +74,32 @@ def test_the_heel_first_rule_follows_the_criteria_given(synthetic):
     strict = assess_human_likeness(load_cycles(path), HumanLikeCriteria(heel_first_ankle=5.0))
     assert all(q.heel_first_pct == 0.0 for q in strict.sides.values())
     assert any("heel-first" in m for m in strict.misses)
+
+
+def test_the_offset_is_split_where_it_is(tmp_path, synthetic):
+    """A swing ankle held 10 deg more dorsiflexed (right foot off the ground only) moves the right ankle's
+    swing offset by 10 deg and leaves its stance offset, and every other curve's, where it was."""
+    import numpy as np
+
+    from gaitsim.model import COORDINATES
+    from gaitsim.results import write_results
+
+    _, base = synthetic
+    res = sw.results()
+    t = res.trajectory.time
+    in_swing = (sw.phase(t, "r") >= sw.STANCE / sw.STRIDE) & (t >= sw.FIRST_STRIKE["r"])
+    res.trajectory.qpos[in_swing, COORDINATES.index("ankle_angle_r")] += np.radians(10.0)
+    h = assess_human_likeness(load_cycles(write_results(tmp_path / "swing_ankle.h5", res)))
+    b, q = base.sides["r"], h.sides["r"]
+    # swing is points 60..100 of the cycle; the shifted samples are those strictly between toe off (60,
+    # where float phase rounding shifts some cycles' sample and not others) and the next strike (100)
+    assert 10.0 * 39 / 41 <= q.offset_swing["ankle"] - b.offset_swing["ankle"] <= 10.0 * 40 / 41
+    assert q.offset_stance["ankle"] == pytest.approx(b.offset_stance["ankle"], abs=1e-9)
+    for joint in ("hip", "knee"):
+        assert q.offset_stance[joint] == pytest.approx(b.offset_stance[joint], abs=1e-9)
+        assert q.offset_swing[joint] == pytest.approx(b.offset_swing[joint], abs=1e-9)
+    # the two parts weigh into the whole-cycle offset by their share of the 101 points (toe off at 60 %)
+    for part in (b, q):
+        for joint in ("hip", "knee", "ankle"):
+            whole = (60 * part.offset_stance[joint] + 41 * part.offset_swing[joint]) / 101
+            assert whole == pytest.approx(part.offset[joint], abs=1e-9)

@@ -4,7 +4,9 @@ The checks of the human-like-walk issue, per side, on the cycles of a walk (``lo
 results file), compared with Schwartz et al. 2008 at the walk's own speed class:
 
 * hip/knee/ankle sagittal angles: Pearson R and RMSE (deg) of the mean cycle against the normative mean,
-  and the RMSE's offset (mean difference: a crouched walk's RMSE is mostly offset, its shape may be right);
+  and the RMSE's offset (mean difference: a crouched walk's RMSE is mostly offset, its shape may be right),
+  also split at the walk's mean toe off into a stance and a swing offset (where the offset is decides what
+  to change: a swing ankle held dorsiflexed is TA's swing servo, a stance one the calf);
 * stance knee: the least knee flexion from 10 % of the cycle to toe off (deg, + flexion; < 0 hyperextended);
 * foot strike: heel-first when the ankle at 0 % is at least ``heel_first_ankle`` deg (dorsiflexion +);
 * speed (m/s; below 0.5 m/s it is standing or stepping in place), cadence (steps/min) and hip range of motion
@@ -22,7 +24,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from gaitsim.analysis.compare import compare_cycles
-from gaitsim.analysis.cycles import GaitCycles
+from gaitsim.analysis.cycles import GaitCycles, SideCycles
 from gaitsim.analysis.normative import CLASS_NAMES, normative_cycles, speed_class
 
 
@@ -53,6 +55,9 @@ class SideQuality:
     rmse: dict[str, float] = field(default_factory=dict)
     #: deg, mean of the walk's curve minus the normative one (flexion / dorsiflexion +): the posture part
     offset: dict[str, float] = field(default_factory=dict)
+    #: deg, the same over stance (0 % to the mean toe off) and over swing (the mean toe off to 100 %)
+    offset_stance: dict[str, float] = field(default_factory=dict)
+    offset_swing: dict[str, float] = field(default_factory=dict)
     cadence: float = float("nan")
     stance_knee_min: float = float("nan")
     heel_first_pct: float = float("nan")
@@ -87,8 +92,24 @@ class HumanLikeness:
         }
 
 
+def _phase_offsets(s: SideCycles, norm: SideCycles, toe_off_pct: float) -> tuple[dict, dict]:
+    """(stance, swing) offsets of each joint angle: mean of the walk's curve minus the normative one over
+    0 % .. toe off and toe off .. 100 % (the 101-point cycle split at the nearest point)."""
+    split = int(round(toe_off_pct))
+    stance: dict[str, float] = {}
+    swing: dict[str, float] = {}
+    if not 0 < split < 100:
+        return stance, swing
+    for k in ("hip", "knee", "ankle"):
+        if not (s.has("angle", k) and norm.has("angle", k)):
+            continue
+        d = s.curve("angle", k)[0] - norm.curve("angle", k)[0]
+        stance[k], swing[k] = float(np.mean(d[:split])), float(np.mean(d[split:]))
+    return stance, swing
+
+
 def _side_quality(
-    cycles: GaitCycles, side: str, comparison_side: dict, criteria: HumanLikeCriteria
+    cycles: GaitCycles, side: str, comparison_side: dict, criteria: HumanLikeCriteria, norm: GaitCycles
 ) -> SideQuality:
     s = cycles.side(side)
     q = SideQuality(cycles=s.n_cycles)
@@ -101,6 +122,7 @@ def _side_quality(
     knee, ankle, hip = s.angles["knee"], s.angles["ankle"], s.angles["hip"]
     toe_off = np.asarray(s.toe_off_pct, dtype=float)
     q.toe_off_pct = float(np.nanmean(toe_off))
+    q.offset_stance, q.offset_swing = _phase_offsets(s, norm.side(side), q.toe_off_pct)
     stance_min = [
         float(np.min(row[10 : int(t)]))
         for row, t in zip(knee, toe_off, strict=True)
@@ -144,7 +166,7 @@ def assess_human_likeness(cycles: GaitCycles, criteria: HumanLikeCriteria | None
     cls = speed_class(speed, leg) if speed > 0.0 else CLASS_NAMES[0]
     norm = normative_cycles(cls, leg)
     comparison = compare_cycles(cycles, norm, side="both")
-    sides = {s: _side_quality(cycles, s, comparison.sides.get(s, {}), c) for s in ("r", "l")}
+    sides = {s: _side_quality(cycles, s, comparison.sides.get(s, {}), c, norm) for s in ("r", "l")}
     misses: list[str] = []
     if cycles.meta.get("fell"):
         misses.append("the walk falls")
