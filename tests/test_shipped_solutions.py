@@ -46,8 +46,8 @@ def test_free_speed_solution_passes_the_walking_acceptance(path):
     assert a.strides_right >= 2 and a.strides_left >= 2  # both legs step ...
     assert a.stride_time_asymmetry <= 0.10  # ... with right and left stride times within 10 %
     assert a.passed, a.verdict
-    # the replay reproduces the reward stored with the solution bit for bit
-    assert res.reward["total"] == src.reward["total"]
+    # the replay reproduces the reward stored with the solution (bit for bit on its platform: RECORDED)
+    assert res.reward["total"] == pytest.approx(src.reward["total"], rel=1e-9)
 
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
@@ -55,16 +55,20 @@ def test_every_shipped_solution_replays_its_stored_reward(path):
     src = read_results(path)
     res = _replay(path)
     assert np.isfinite(res.reward["total"])
-    assert res.reward["total"] == src.reward["total"]
+    assert res.reward["total"] == pytest.approx(src.reward["total"], rel=1e-9)  # see RECORDED
     assert src.provenance.get("model_sha256") == res.provenance["model_sha256"]
 
 
-#: SHA-256 of each shipped solution's replayed walk (time series and events), recorded with the code before
-#: the issue-9 restructure (commit 14d2c49) — moving code must not change a single bit of a walk — or, for a
-#: solution shipped later, when it was shipped. The reward is not part of it: an objective's definition may
-#: be corrected (session 15: a swing foot's scuff is no longer a stance) without the walk changing;
-#: :func:`test_every_shipped_solution_replays_its_stored_reward` checks the stored reward bit for bit.
-BEFORE_RESTRUCTURE = json.loads((Path(__file__).parent / "data" / "shipped_replays_sha256.json").read_text())
+#: Each shipped solution's replayed walk as recorded when it was shipped (or, for the oldest, with the code
+#: before the issue-9 restructure, commit 14d2c49): the SHA-256 of its time series and events, its state
+#: (qpos, OpenSim units: m, rad) at every whole second, and its event counts. Moving code must not change a
+#: walk. Bit identity holds only on one platform: glibc's libm picks exp/log variants by CPU, and a walk can
+#: differ in the last bits on another machine (seen: `speed_1.45_GAS0.6_SOL0.6` on an AMD EPYC, reward
+#: changed at 1.4e-10 relative), so the walk is compared by its sampled states within
+#: :data:`STATE_TOLERANCE` — a different walk (a code change that matters) is far outside it. The reward is
+#: not part of it: an objective's definition may be corrected (session 15) without the walk changing.
+RECORDED = json.loads((Path(__file__).parent / "data" / "shipped_replays.json").read_text())
+STATE_TOLERANCE = 1e-6  # m or rad
 
 
 def _replay_sha256(res) -> str:
@@ -79,13 +83,30 @@ def _replay_sha256(res) -> str:
     return h.hexdigest()
 
 
-def test_every_shipped_solution_is_recorded_before_the_restructure():
-    assert sorted(BEFORE_RESTRUCTURE) == [p.name for p in SOLUTIONS]
+def replay_fingerprint(res) -> dict:
+    """What :data:`RECORDED` keeps of a replay (one definition, used by tools/ship_solution.py too)."""
+    tr = res.trajectory
+    every_second = [int(np.argmin(np.abs(tr.time - t))) for t in np.arange(1.0, tr.time[-1] + 1e-9, 1.0)]
+    return {
+        "sha256": _replay_sha256(res),
+        "qpos_each_second": tr.qpos[every_second].tolist(),
+        "events": {key: int(len(v)) for key, v in sorted(res.events.items())},
+    }
+
+
+def test_every_shipped_solution_is_recorded():
+    assert sorted(RECORDED) == [p.name for p in SOLUTIONS]
 
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.name)
-def test_replay_is_bit_identical_to_before_the_restructure(path):
-    assert _replay_sha256(_replay(path)) == BEFORE_RESTRUCTURE[path.name]
+def test_replay_is_the_walk_recorded_when_shipped(path):
+    now, then = replay_fingerprint(_replay(path)), RECORDED[path.name]
+    if now["sha256"] == then["sha256"]:
+        return  # bit for bit (the platform it was recorded on)
+    assert now["events"] == then["events"]
+    a, b = np.asarray(now["qpos_each_second"]), np.asarray(then["qpos_each_second"])
+    assert a.shape == b.shape
+    assert np.max(np.abs(a - b)) <= STATE_TOLERANCE, np.max(np.abs(a - b))
 
 
 def test_the_free_speed_walk_is_not_hyperextended_and_walks_on_for_60_s(tmp_path):

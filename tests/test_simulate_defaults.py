@@ -29,6 +29,26 @@ def test_a_weakness_continues_from_the_shipped_walk_at_1_45():
     assert s.name == "speed_1.45_SOL0.6"
 
 
+def test_a_continuation_keeps_its_seed_walks_controller_options():
+    """The seed's parameters are its walk only under its own options (read here from the file's stored
+    TOML, not through gaitsim's scenario parser): e.g. a ``ta_stance`` free walk seeds a ``ta_stance`` run."""
+    import tomllib
+
+    import h5py
+
+    for kwargs in (
+        {"target_speed": 0.0, "weakness": {"SOL": 0.6}},
+        {"weakness": {"GAS": 0.8}},
+        {"target_speed": 0.8},
+    ):
+        s = default_scenario(**kwargs)
+        start = reference_file(*s.optimizer.start.split("/")[1:])
+        with h5py.File(start, "r") as f:
+            stored = tomllib.loads(f.attrs["scenario"]).get("controller", {})
+        for option in ("delays", "stance_bias", "ta_stance", "ta_late_swing"):
+            assert getattr(s.controller, option) == stored.get(option, False), (kwargs, option)
+
+
 def test_a_target_speed_starts_from_the_nearest_shipped_walk():
     walks = shipped_speed_walks()
     assert 1.45 in walks

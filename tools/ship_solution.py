@@ -7,7 +7,7 @@ Keeps the root attributes (scenario, seed, version, reward, provenance), the sol
 optimization history; drops the time series (``gaitsim replay`` brings them back bit for bit).
 The reward stored is that of a fresh replay with the current model, which is what tests compare.
 Writes the scenario beside it (``DST`` with ``.toml``) and records the replay's SHA-256 in
-``tests/data/shipped_replays_sha256.json`` (what the bit-identity test compares against).
+``tests/data/shipped_replays.json`` (SHA-256, sampled states, event counts: what the replay test compares).
 ``--rescore`` stores a fresh replay's reward in shipped files in place (everything else kept, the reason in
 provenance ``rescored``), for when a measure's definition was corrected but the walk is unchanged.
 """
@@ -64,15 +64,15 @@ def rescore(path: str, reason: str) -> None:
 
 def _record_hash(name: str, res) -> None:
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_shipped_solutions import _replay_sha256  # the one definition the test compares with
+    from test_shipped_solutions import replay_fingerprint  # the one definition the test compares with
 
     table = json.loads(HASHES.read_text())
-    table[name] = _replay_sha256(res)
+    table[name] = replay_fingerprint(res)
     HASHES.write_text(json.dumps(dict(sorted(table.items())), indent=2) + "\n")
 
 
 ROOT = Path(__file__).resolve().parents[1]
-HASHES = ROOT / "tests" / "data" / "shipped_replays_sha256.json"
+HASHES = ROOT / "tests" / "data" / "shipped_replays.json"
 #: why the last --rescore was needed (kept in each rescored file's provenance)
 RESCORE_REASON = "2026-12-17: measures objective debounced (a swing foot's scuff is no longer a stance)"
 

@@ -4,7 +4,9 @@
   nominal start, measure-based objective, compliant tendons).
 * A target speed or a weakness: a continuation (``walk_target.toml``: robust fitness, small step size)
   seeded from the shipped normal walk nearest the target speed (1.45 m/s when only a weakness is given) —
-  the paper's experiments start from a walk, not from nothing.
+  the paper's experiments start from a walk, not from nothing — under that walk's own controller options
+  (its parameters are that walk only with them: a ``ta_stance`` walk without the option has TA's full
+  stance servo back).
 
 The paper's literal recipe (uniform random start, its reward, rigid tendons) is
 ``reference_data/scenarios/paper.toml``.
@@ -18,6 +20,7 @@ from pathlib import Path
 from gaitsim.errors import ConfigError
 from gaitsim.model.weakness import weakness_label
 from gaitsim.paths import reference_data_dir, reference_file
+from gaitsim.results import read_results
 from gaitsim.scenario import Scenario, is_free_speed, load_scenario
 
 #: m/s: a weakness without a target speed is simulated at the paper's 1.45 m/s.
@@ -78,5 +81,16 @@ def default_scenario(
         speed = WEAKNESS_SPEED if target_speed is None else float(target_speed)
         start = f"reference_data/solutions/{nearest_walk(speed).name}"
     base = load_scenario(reference_file(*TARGET_SCENARIO))
-    s = base.replace(task={"target_speed": speed}, model={"weakness": weakness}, optimizer={"start": start})
+    s = base.replace(
+        task={"target_speed": speed},
+        model={"weakness": weakness},
+        controller=seed_controller(resolve_start(start)),
+        optimizer={"start": start},
+    )
     return s.replace(name=condition_name(s))
+
+
+def seed_controller(path: str | Path) -> dict[str, bool]:
+    """The controller options of the scenario stored with a solution (``{}`` when it stores none)."""
+    stored = read_results(path).scenario
+    return {} if stored is None else dict(vars(stored.controller))
