@@ -45,6 +45,8 @@ class ControllerConfig:
     ta_stance: bool = False
     #: one more searched parameter, TA_10_OFF: TA's servo target moved toward plantarflexion in late swing
     ta_late_swing: bool = False
+    #: one more searched parameter, GAS_0_PS: GAS excitation added in swing initiation (the push-off)
+    gas_preswing: bool = False
 
 
 @dataclass(frozen=True)

@@ -432,6 +432,45 @@ def test_ta_late_swing_moves_the_servo_target_in_the_hold_phase_only():
         ReflexController(params(), ta_late_swing=True)
 
 
+# ---------------------------------------------------------------------------- gas_preswing option
+def test_gas_preswing_drives_the_trailing_legs_gastrocnemius_in_swing_initiation_only():
+    from gaitsim.control.parameters import GAS_PRESWING_PARAMS, controller_params
+
+    table = controller_params(gas_preswing=True)
+    assert table.names[37:] == GAS_PRESWING_PARAMS.names == ("GAS_0_PS",)
+    assert controller_params(ta_stance=True, ta_late_swing=True, gas_preswing=True).names[-3:] == (
+        "TA_5_ST",
+        "TA_10_OFF",
+        "GAS_0_PS",
+    )
+    # double support with the right leg behind: right is in swing initiation, left in plain stance
+    # (the same state as the double-support test above); GAS force feedback 0.5 on both legs
+    o = obs(
+        load=(0.4, 0.7),
+        phi_hip=(PI + 0.3, PI - 0.2),
+        dphi_hip=(-0.5, 0.0),
+        force={("gastroc", R): 0.5, ("gastroc", L): 0.5},
+    )
+    gains = params(GAS_2_FG=1.0)
+    ctrl, u = run(np.concatenate([gains, [0.3]]), o, gas_preswing=True)
+    assert ctrl.legs[R].swing_init and not ctrl.legs[L].swing_init
+    assert ctrl.physical("GAS_0_PS") == pytest.approx(0.3)
+    feedback = ctrl.physical("GAS_2_FG") * 0.5
+    assert excitation(u, "gastroc", R) == pytest.approx(0.01 + feedback + 0.3)  # feedback + the drive
+    assert excitation(u, "gastroc", L) == pytest.approx(0.01 + feedback)  # stance, not pre-swing: unchanged
+    # single stance (no leg in swing initiation): no drive
+    _, u = run(
+        np.concatenate([gains, [0.3]]), obs(load=(1.0, 0.0), force={("gastroc", R): 0.5}), gas_preswing=True
+    )
+    assert excitation(u, "gastroc", R) == pytest.approx(0.01 + feedback)
+    # at its nominal 0 the option is the paper's law, bit for bit
+    _, u0 = run(np.concatenate([gains, [0.0]]), o, gas_preswing=True)
+    _, u_paper = run(gains, o)
+    np.testing.assert_array_equal(u0, u_paper)
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(gains, gas_preswing=True)
+
+
 # ------------------------------------------------------------------------------- ta_stance option
 def test_ta_stance_scales_the_tibialis_servo_in_stance_only():
     from gaitsim.control.parameters import TA_STANCE_PARAMS, controller_params

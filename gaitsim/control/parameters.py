@@ -152,20 +152,46 @@ TA_LATE_SWING_PARAMS = ParamTable(
 )
 """Extra searched parameter of the ``ta_late_swing`` controller option, appended after the others."""
 
+GAS_PRESWING_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name="GAS_0_PS",
+            nominal=0.0,
+            lower=0.0,
+            upper=1.0,
+            unit="1",
+            doc="Excitation added to the trailing leg's gastrocnemius in swing initiation (double support, "
+            "the law's pre-swing; option gas_preswing): the calf's push-off, which its force feedback alone "
+            "lets fade as the leg unloads. 0 = the paper's law.",
+        )
+    ]
+)
+"""Extra searched parameter of the ``gas_preswing`` controller option, appended after the others."""
+
 #: the controller options that add searched parameters, in the order their parameters are appended
 CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "stance_bias": STANCE_BIAS_PARAMS,
     "ta_stance": TA_STANCE_PARAMS,
     "ta_late_swing": TA_LATE_SWING_PARAMS,
+    "gas_preswing": GAS_PRESWING_PARAMS,
 }
 
 
 def controller_params(
-    *, stance_bias: bool = False, ta_stance: bool = False, ta_late_swing: bool = False
+    *,
+    stance_bias: bool = False,
+    ta_stance: bool = False,
+    ta_late_swing: bool = False,
+    gas_preswing: bool = False,
 ) -> ParamTable:
     """The searched controller table of a controller configuration: the 37, then each option's
     parameters (:data:`CONTROLLER_OPTIONS` order) where that option is on."""
-    on = {"stance_bias": stance_bias, "ta_stance": ta_stance, "ta_late_swing": ta_late_swing}
+    on = {
+        "stance_bias": stance_bias,
+        "ta_stance": ta_stance,
+        "ta_late_swing": ta_late_swing,
+        "gas_preswing": gas_preswing,
+    }
     if not any(on.values()):
         return CONTROL_PARAMS
     specs = CONTROL_PARAMS.specs
@@ -182,8 +208,8 @@ def controller_table(options: object) -> ParamTable:
 
 def controller_params_of_size(n_values: int) -> ParamTable:
     """The controller table that has ``n_values`` parameters, where only one configuration has that
-    length (37 is always the paper's; 38 is ``ta_stance`` or ``ta_late_swing``, so a 38-value vector needs
-    its scenario to say which: :func:`controller_params` of that scenario's options)."""
+    length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing`` or ``gas_preswing``, so a
+    38-value vector needs its scenario to say which: :func:`controller_params` of that scenario's options)."""
     matches = [
         table
         for flags in itertools.product((False, True), repeat=len(CONTROLLER_OPTIONS))

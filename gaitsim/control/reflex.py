@@ -99,9 +99,15 @@ class ReflexController:
         stance_bias: bool = False,
         ta_stance: bool = False,
         ta_late_swing: bool = False,
+        gas_preswing: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
-        table = controller_params(stance_bias=stance_bias, ta_stance=ta_stance, ta_late_swing=ta_late_swing)
+        table = controller_params(
+            stance_bias=stance_bias,
+            ta_stance=ta_stance,
+            ta_late_swing=ta_late_swing,
+            gas_preswing=gas_preswing,
+        )
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
         if not np.all(np.isfinite(p)):
@@ -121,6 +127,8 @@ class ReflexController:
         self._ta_stance = self._physical[table.index("TA_5_ST")] if ta_stance else 1.0
         #: late-swing shift of TA's servo target toward plantarflexion (``ta_late_swing`` option), rad
         self._ta_late = self._physical[table.index("TA_10_OFF")] if ta_late_swing else 0.0
+        #: GAS excitation added in swing initiation (``gas_preswing`` option); None without it
+        self._gas_ps = self._physical[table.index("GAS_0_PS")] if gas_preswing else None
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -319,6 +327,8 @@ class ReflexController:
             gas += self._bias[2] + max(gas_2_fg * sa[i + _F_GAS], 0.0)
             sol_1 = max(sol_1_fg * sa[i + _F_SOL], 0.0)
             sol += self._bias[1] + sol_1
+            if init and self._gas_ps is not None:  # gas_preswing: the trailing leg's push-off
+                gas += self._gas_ps
         # ta_late_swing: in the hold phase the target moves toward plantarflexion (hold_leg is swing only);
         # without the option the target is ankle_tgt itself, so the paper's law is unchanged bit for bit
         servo_tgt = ankle_tgt + self._ta_late if hold_leg else ankle_tgt

@@ -147,6 +147,7 @@ def run_episode(
         stance_bias=scenario.controller.stance_bias,
         ta_stance=scenario.controller.ta_stance,
         ta_late_swing=scenario.controller.ta_late_swing,
+        gas_preswing=scenario.controller.gas_preswing,
     )
     objective = make_objective(scenario, dt=ep.control_dt, horizon=horizon, gait_model=gm)
     disturb = None
