@@ -49,6 +49,20 @@ def test_a_continuation_keeps_its_seed_walks_controller_options():
             assert getattr(s.controller, option) == stored.get(option, False), (kwargs, option)
 
 
+def test_init_on_defaults_takes_the_seed_walks_controller_options():
+    """``--init`` a walk found with options (here a gas_preswing + ta_stance candidate) on the default
+    path: the run uses that walk's options, so its parameters mean the same walk; a scenario file's own
+    options stay the user's."""
+    from gaitsim_cli.simulate_cmd import build_scenario
+
+    seed = reference_file("candidates", "G2_g11.h5")
+    s = build_scenario(None, weak=["SOL=0.6"], init=seed)
+    assert s.controller.gas_preswing and s.controller.ta_stance
+    assert s.optimizer.start == str(seed)
+    plain = build_scenario(reference_file("scenarios", "walk_target.toml"), init=seed)
+    assert not plain.controller.gas_preswing
+
+
 def test_a_target_speed_starts_from_the_nearest_shipped_walk():
     walks = shipped_speed_walks()
     assert 1.45 in walks
