@@ -112,10 +112,13 @@ def test_the_results_file_ships_the_winner_and_names_it(tmp_path):
     # the shipped walk is the winner's unperturbed walk, replayed
     again = run_episode(SMOKE, back.params, back.init_state)
     assert back.reward["total"] == pytest.approx(again.reward, abs=1e-9)
-    # in this smoke run the selection overrules the best sample: a later generation's best wins
-    assert winner["label"] != "best"
+    # the file holds the winner's parameters: the best sample's when it won, another member's when the
+    # selection overruled it (which of the two happens in this smoke run depends on the platform's libm:
+    # the walks are chaotic, and on an AMD EPYC the best sample wins where it lost elsewhere; the
+    # overruling itself is tested on a constructed pool in test_most_robust_*)
     opt = Optimizer.resume(out.with_name(out.name + ".ckpt"), SMOKE)
-    assert not np.array_equal(back.params, opt.state.best_params)
+    same = np.array_equal(back.params, opt.state.best_params)
+    assert same == (winner["label"] == "best")
     assert opt.state.selection.winner.label == winner["label"]  # kept in the checkpoint
 
 
