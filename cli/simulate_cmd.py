@@ -22,7 +22,7 @@ from rich.progress import (
 from gaitsim.errors import ConfigError
 from gaitsim.model import parse_weakness
 from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
-from gaitsim.optimize.defaults import condition_name, default_scenario, seed_controller
+from gaitsim.optimize.defaults import condition_name, default_scenario
 from gaitsim.optimize.executors import make_executor
 from gaitsim.optimize.job import optimize_to_results
 from gaitsim.results import write_results
@@ -86,13 +86,13 @@ def build_scenario(scenario_file: Path | None, **overrides) -> Scenario:
     if scenario_file:
         return with_overrides(load_scenario(scenario_file), **overrides)
     speed, weak = overrides.get("speed"), overrides.get("weak")
+    init = overrides.get("init")
     base = default_scenario(
         target_speed=_parse_speed(speed) if speed is not None else None,
         weakness=parse_weakness(weak) if weak else None,
+        # a missing --init file is reported by with_overrides, in the command's own words
+        start=init if init is not None and Path(init).is_file() else None,
     )
-    init = overrides.get("init")
-    if init is not None and Path(init).is_file():  # a continuation keeps its seed walk's options
-        base = base.replace(controller=seed_controller(init))
     scenario = with_overrides(base, **overrides)
     return scenario.replace(name=condition_name(scenario))
 

@@ -186,12 +186,7 @@ def controller_params(
 ) -> ParamTable:
     """The searched controller table of a controller configuration: the 37, then each option's
     parameters (:data:`CONTROLLER_OPTIONS` order) where that option is on."""
-    on = {
-        "stance_bias": stance_bias,
-        "ta_stance": ta_stance,
-        "ta_late_swing": ta_late_swing,
-        "gas_preswing": gas_preswing,
-    }
+    on = dict(zip(CONTROLLER_OPTIONS, (stance_bias, ta_stance, ta_late_swing, gas_preswing), strict=True))
     if not any(on.values()):
         return CONTROL_PARAMS
     specs = CONTROL_PARAMS.specs
@@ -200,10 +195,16 @@ def controller_params(
     return ParamTable(specs)
 
 
+def controller_options(options: object) -> dict[str, bool]:
+    """The parameter-adding option flags of a scenario's ``[controller]`` section (anything with them as
+    attributes), as keyword arguments of :func:`controller_params` and :class:`ReflexController`."""
+    return {name: bool(getattr(options, name)) for name in CONTROLLER_OPTIONS}
+
+
 def controller_table(options: object) -> ParamTable:
-    """The table of a scenario's ``[controller]`` section (anything with the option flags as
-    attributes): one place that knows which options add parameters."""
-    return controller_params(**{name: bool(getattr(options, name)) for name in CONTROLLER_OPTIONS})
+    """The table of a scenario's ``[controller]`` section: one place that knows which options add
+    parameters."""
+    return controller_params(**controller_options(options))
 
 
 def controller_params_of_size(n_values: int) -> ParamTable:

@@ -127,8 +127,9 @@ class ReflexController:
         self._ta_stance = self._physical[table.index("TA_5_ST")] if ta_stance else 1.0
         #: late-swing shift of TA's servo target toward plantarflexion (``ta_late_swing`` option), rad
         self._ta_late = self._physical[table.index("TA_10_OFF")] if ta_late_swing else 0.0
-        #: GAS excitation added in swing initiation (``gas_preswing`` option); None without it
-        self._gas_ps = self._physical[table.index("GAS_0_PS")] if gas_preswing else None
+        #: GAS excitation added in swing initiation (``gas_preswing`` option); adding 0.0 to an excitation
+        #: (>= 0.01) is exact, so without the option the law is unchanged bit for bit
+        self._gas_ps = self._physical[table.index("GAS_0_PS")] if gas_preswing else 0.0
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -327,7 +328,7 @@ class ReflexController:
             gas += self._bias[2] + max(gas_2_fg * sa[i + _F_GAS], 0.0)
             sol_1 = max(sol_1_fg * sa[i + _F_SOL], 0.0)
             sol += self._bias[1] + sol_1
-            if init and self._gas_ps is not None:  # gas_preswing: the trailing leg's push-off
+            if init:  # gas_preswing: the trailing leg's push-off
                 gas += self._gas_ps
         # ta_late_swing: in the hold phase the target moves toward plantarflexion (hold_leg is swing only);
         # without the option the target is ankle_tgt itself, so the paper's law is unchanged bit for bit

@@ -68,18 +68,26 @@ def resolve_start(start: str) -> str:
 
 
 def default_scenario(
-    *, target_speed: float | None = None, weakness: dict[str, float] | None = None
+    *,
+    target_speed: float | None = None,
+    weakness: dict[str, float] | None = None,
+    start: str | Path | None = None,
 ) -> Scenario:
-    """The scenario of ``gaitsim simulate`` without a scenario file (see the module docstring)."""
+    """The scenario of ``gaitsim simulate`` without a scenario file (see the module docstring); ``start``
+    (``--init``) replaces the walk it would start from, and its controller options come with it."""
     weakness = dict(weakness or {})
     free = target_speed is not None and is_free_speed(target_speed)
     if (target_speed is None or free) and not weakness:
-        return load_scenario(reference_file(*SEARCH_SCENARIO))
+        s = load_scenario(reference_file(*SEARCH_SCENARIO))
+        if start is None:
+            return s
+        return s.replace(controller=seed_controller(start), optimizer={"start": str(start)})
     if free:  # a weakness at free speed: from the shipped free walk
-        speed, start = 0.0, "reference_data/solutions/free_speed.h5"
+        speed, shipped = 0.0, "reference_data/solutions/free_speed.h5"
     else:
         speed = WEAKNESS_SPEED if target_speed is None else float(target_speed)
-        start = f"reference_data/solutions/{nearest_walk(speed).name}"
+        shipped = f"reference_data/solutions/{nearest_walk(speed).name}"
+    start = shipped if start is None else str(start)
     base = load_scenario(reference_file(*TARGET_SCENARIO))
     s = base.replace(
         task={"target_speed": speed},

@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from gaitsim.control import ReflexController, SensorAdapter
+from gaitsim.control.parameters import controller_options
 from gaitsim.model import COORDINATES, GaitModel, build_model
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.episode import Episode
@@ -144,10 +145,7 @@ def run_episode(
         np.asarray(params, dtype=float),
         delays=scenario.controller.delays,
         control_dt=ep.control_dt,
-        stance_bias=scenario.controller.stance_bias,
-        ta_stance=scenario.controller.ta_stance,
-        ta_late_swing=scenario.controller.ta_late_swing,
-        gas_preswing=scenario.controller.gas_preswing,
+        **controller_options(scenario.controller),
     )
     objective = make_objective(scenario, dt=ep.control_dt, horizon=horizon, gait_model=gm)
     disturb = None
