@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from gaitsim.analysis.candidates import count_misses
 from gaitsim.analysis.conditions import TABLE_REPLAY_S, measure_condition, write_condition_table
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.batch import BatchCondition, load_batch, plan_batch, run_batch
@@ -92,7 +93,7 @@ def batch_cmd(
     try:
         with make_executor(workers=workers, scheduler=scheduler) as executor:  # one for the whole batch
             try:
-                results = run_batch(conditions, executor=executor, **hooks)
+                results = run_batch(conditions, executor=executor, judge=count_misses, **hooks)
             finally:
                 if display is not None:
                     display.stop()

@@ -19,6 +19,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
+from gaitsim.analysis.candidates import count_misses
 from gaitsim.errors import ConfigError
 from gaitsim.model import parse_weakness
 from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
@@ -217,6 +218,7 @@ def simulate(
                 resume=resume,
                 on_start=display.start if display else None,
                 on_generation=display.update if display else None,
+                judge=count_misses,
             )
     except KeyboardInterrupt:
         if display:
@@ -371,6 +373,7 @@ def sweep_cmd(
             on_step=report,
             on_start=display.start if display else None,
             on_generation=display.update if display else None,
+            judge=count_misses,
         )
         if display:
             display.stop()

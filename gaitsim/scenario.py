@@ -91,6 +91,8 @@ class RewardConfig:
 
 
 OBJECTIVE_KINDS = ("paper", "measures")
+#: how the final selection ranks members that fall equally often (``optimizer.selection_rank``)
+SELECTION_RANKS = ("reward", "human_likeness")
 
 
 @dataclass(frozen=True)
@@ -181,6 +183,12 @@ class OptimizerConfig:
     #: its most robust (the winner's curse; pycma names the mean its best estimate). 0 = the best sample
     selection_trials: int = 0
     selection_pool: int = 8
+    #: among the members that fall least: "reward" = the highest mean reward over the trials (session 14's
+    #: rule); "human_likeness" = the fewest of the human-likeness rules missed by the member's unperturbed
+    #: replay (gaitsim candidates' measure), then the highest mean reward. Run W10 (session 18): the highest
+    #: reward among 0-of-8 fallers missed 13 rules and survived 29 of 40 pushes; generation 12's best, 0 of
+    #: 8 too, missed 8 and survived 39 of 40
+    selection_rank: str = "reward"
     #: narrower search bounds: parameter name -> normalized lower / upper bound (controller parameters of
     #: docs/controller.md or initial-state values), inside the table's own bounds; {} = the table's
     lower: dict[str, float] = field(default_factory=dict)
@@ -277,6 +285,10 @@ def _validate(s: Scenario) -> None:
         (o.patience >= 0, "optimizer.patience must be >= 0"),
         (o.selection_trials >= 0, "optimizer.selection_trials must be >= 0 (0 = no selection)"),
         (o.selection_pool >= 1, "optimizer.selection_pool must be >= 1 generation"),
+        (
+            o.selection_rank in SELECTION_RANKS,
+            f"optimizer.selection_rank must be one of {', '.join(SELECTION_RANKS)}",
+        ),
         (o.start_horizon >= 0, "optimizer.start_horizon must be >= 0 s (0 = no curriculum)"),
         (r.min_step_length >= 0, "reward.min_step_length must be >= 0 m"),
         (r.max_step_time >= 0, "reward.max_step_time must be >= 0 s"),

@@ -32,6 +32,10 @@ def test_toml_round_trip_is_exact():
         ("[optimizer]\npopsize = 1.5\n", "optimizer.popsize must be an integer"),
         ("[task]\nduration = -1\n", "task.duration must be > 0"),
         ("[model]\nweakness = { soleus_r = 1.5 }\n", "must be in (0, 1]"),
+        (
+            "[optimizer]\nselection_rank = 'likeness'\n",
+            "optimizer.selection_rank must be one of reward, human_likeness",
+        ),
         # run W7f: w_speed 3000 over the default w_fall 1000 made falling at once the search's best answer
         (
             '[objective]\nkind = "measures"\nw_speed = 3000.0\n',

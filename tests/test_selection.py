@@ -128,3 +128,76 @@ def test_no_selection_ships_the_best_sample(tmp_path):
     back = read_results(out)
     assert "selected" not in back.provenance
     assert back.reward["total"] == pytest.approx(max(back.optimization["best"]), abs=1e-9)
+
+
+def _judged(label: str, reward: float, falls: int, misses: int | None) -> PoolMember:
+    return PoolMember(label, np.zeros(1), np.zeros(1), reward, falls, 1.0, misses)
+
+
+def test_human_likeness_ranks_between_falls_and_reward():
+    # run W10's case: among 0-of-8 fallers the highest reward missed 13 rules, a lower one 8
+    pool = [
+        _judged("mean", -161.6, 0, 13),
+        _judged("generation 13", -188.2, 0, 9),
+        _judged("g9", -197.0, 0, 8),
+    ]
+    assert most_robust(pool) == 2
+    # falls still come first: a member missing fewer rules but falling more often loses
+    assert most_robust([_judged("a", -300.0, 1, 2), _judged("b", -400.0, 0, 12)]) == 1
+    # equal misses: the reward decides, as without judging
+    assert most_robust([_judged("a", -300.0, 0, 8), _judged("b", -200.0, 0, 8)]) == 1
+
+
+def _fake_judge(job) -> int:
+    """Misses made up from the parameters (a stand-in: a 1 s smoke walk has no gait cycle to judge)."""
+    _, params, _ = job
+    return int(np.floor(np.sum(params) * 1000.0)) % 5
+
+
+def test_the_judged_selection_asks_the_judge_and_records_its_counts(finished, tmp_path):
+    judged = Optimizer(SMOKE.replace(optimizer={"selection_rank": "human_likeness"}), state=finished.state)
+    sel = select_robust(judged, InlineExecutor(), _fake_judge)
+    expected = [_fake_judge((SMOKE, m.params, m.init)) for m in sel.pool]
+    assert [m.misses for m in sel.pool] == expected
+    best = min(range(len(sel.pool)), key=lambda k: (sel.pool[k].falls, expected[k], -sel.pool[k].reward, k))
+    assert sel.chosen == best
+    # the trials are the unjudged selection's: judging only re-ranks
+    plain = select_robust(finished, InlineExecutor())
+    assert [m.reward for m in sel.pool] == [m.reward for m in plain.pool]
+    assert all(m.misses is None for m in plain.pool)
+
+
+def test_a_judged_selection_without_a_judge_is_a_config_error(finished):
+    from gaitsim.errors import ConfigError
+
+    judged = Optimizer(SMOKE.replace(optimizer={"selection_rank": "human_likeness"}), state=finished.state)
+    with pytest.raises(ConfigError, match="needs a judge"):
+        select_robust(judged, InlineExecutor())
+
+
+def test_the_results_file_records_each_members_misses(tmp_path):
+    out = tmp_path / "sim.h5"
+    scenario = SMOKE.replace(optimizer={"selection_rank": "human_likeness"})
+    optimize_to_results(scenario, out, executor=InlineExecutor(), judge=_fake_judge)
+    scores = read_results(out).provenance["selection"]
+    assert all("misses" in m for m in scores)
+    winner = min(scores, key=lambda m: (m["falls"], m["misses"], -m["reward"]))
+    assert read_results(out).provenance["selected"] == winner["label"]
+
+
+def test_count_misses_is_the_human_likeness_of_the_replayed_walk(tmp_path):
+    """The judge the CLI hands in, against the rules applied to `gaitsim replay`'s walk of the same file."""
+    from gaitsim.analysis import load_cycles
+    from gaitsim.analysis.candidates import count_misses
+    from gaitsim.analysis.human_likeness import assess_human_likeness
+    from gaitsim.paths import reference_file
+    from gaitsim.results import write_results
+    from gaitsim.simulation.replay import replay
+
+    path = reference_file("solutions", "speed_1.45.h5")
+    shipped = read_results(path)
+    scenario = shipped.scenario.replace(task={"duration": 8.0})
+    walk = write_results(tmp_path / "w.h5", replay(path, duration=8.0))
+    expected = len(assess_human_likeness(load_cycles(walk)).misses)
+    assert 0 < expected < 22  # a walk that misses some rules: the count means something
+    assert count_misses((scenario, shipped.params, shipped.init_state)) == expected

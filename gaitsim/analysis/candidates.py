@@ -82,6 +82,14 @@ def measure_candidate(job: tuple[Scenario, Candidate, float]) -> CandidateQualit
     return CandidateQuality(candidate, bool(res.fell), float(res.duration), float(speed), quality)
 
 
+def count_misses(job: tuple[Scenario, np.ndarray, np.ndarray]) -> int:
+    """Human-likeness rules missed by the unperturbed walk of (params, init) over the scenario's task: the
+    final selection's :data:`gaitsim.optimize.selection.Judge` (a walk without a gait cycle misses all)."""
+    scenario, params, init = job
+    candidate = Candidate(-1, float("nan"), np.asarray(params), np.asarray(init))
+    return measure_candidate((scenario, candidate, scenario.task.duration)).misses
+
+
 def rank_candidates(
     scenario: Scenario,
     candidates: Iterable[Candidate],

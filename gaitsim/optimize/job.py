@@ -18,7 +18,7 @@ from gaitsim.control.parameters import controller_table
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import GenerationSummary, OptimizationState, Optimizer, optimize
 from gaitsim.optimize.defaults import resolve_start
-from gaitsim.optimize.selection import Selection, select_robust
+from gaitsim.optimize.selection import Judge, Selection, select_robust
 from gaitsim.optimize.space import SearchSpace, nominal_start
 from gaitsim.results import Results, read_results, write_results
 from gaitsim.scenario import Scenario, scenario_from_toml
@@ -60,11 +60,14 @@ def optimize_to_results(
     resume: bool = False,
     on_generation: Callable[[GenerationSummary], None] | None = None,
     on_start: Callable[[Optimizer], None] | None = None,
+    judge: Judge | None = None,
 ) -> Results:
     """Optimize ``scenario`` (checkpoint ``out``.ckpt each generation) and write the best walk to ``out``.
 
     Evaluations go to ``executor``, which the caller opens and closes
     (:func:`gaitsim.optimize.executors.make_executor`), so one pool or Dask client serves many jobs.
+    ``judge`` counts a walk's missed human-likeness rules for ``optimizer.selection_rank =
+    "human_likeness"`` (:data:`gaitsim.optimize.selection.Judge`).
     """
     out = Path(out)
     ckpt = checkpoint_path(out)
@@ -83,7 +86,7 @@ def optimize_to_results(
         on_start(opt)
     state = optimize(opt, executor, checkpoint=ckpt, on_generation=on_generation)
     if scenario.optimizer.selection_trials > 0 and state.selection is None:
-        state.selection = select_robust(opt, executor)
+        state.selection = select_robust(opt, executor, judge)
         opt.save(ckpt)
     res = best_to_results(scenario, state)
     write_results(out, res)
@@ -133,6 +136,7 @@ def best_to_results(scenario: Scenario, state: OptimizationState) -> Results:
         provenance["selection_trials"] = selection.trials
         provenance["selection"] = [
             {"label": m.label, "reward": round(m.reward, 3), "falls": m.falls, "speed": round(m.speed, 4)}
+            | ({} if m.misses is None else {"misses": m.misses})
             for m in selection.pool
         ]
     seed_file = resolve_start(scenario.optimizer.start)

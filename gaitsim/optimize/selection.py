@@ -12,21 +12,35 @@ rank first because a mean reward can prefer a walk that always falls late over o
 session 15's run C9 (``w_knee`` 15, where walking hyperextended costs nearly as much as a fall)
 selected a member that fell in 8 of 8 trials over one that fell in 1 of 8. The pool is re-scored on
 the scenario's full task, so the horizon curriculum's short generations compete fairly.
+
+Among members that fall equally often, ``optimizer.selection_rank = "human_likeness"`` prefers the one
+whose unperturbed walk misses the fewest human-likeness rules (then the higher reward): a few selection
+trials do not tell robust walks apart, and the reward is not the judge of a walk. Session 18's run W10
+(GAS 0.8): by reward the winner, 0 of 8 falls, missed 13 rules and survived 29 of 40 pushes of
+``gaitsim robustness``; generation 12's best, also 0 of 8, missed 8 and survived 39 of 40. The rules are
+the analysis layer's (:mod:`gaitsim.analysis.human_likeness`); the caller hands their count in as a
+:data:`Judge` (``gaitsim.analysis.candidates.count_misses``), so optimization does not depend on analysis.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
 
+from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import Optimizer
 from gaitsim.optimize.evaluate import Candidate, Evaluation, evaluate, generation_trials
+from gaitsim.scenario import Scenario
 
 #: the trials' random stream: a "generation" no optimization reaches, so they are fresh draws
 SELECTION_STREAM = 10**9
+
+#: (scenario, params, init) -> human-likeness rules its unperturbed walk over the scenario's task misses;
+#: a top-level function, so any executor can run it
+Judge = Callable[[tuple[Scenario, np.ndarray, np.ndarray]], int]
 
 
 @dataclass(frozen=True)
@@ -39,6 +53,8 @@ class PoolMember:
     reward: float  #: mean reward over the selection trials
     falls: int  #: of the selection trials
     speed: float  #: m/s, mean over the trials
+    #: human-likeness rules its unperturbed walk misses (``selection_rank = "human_likeness"`` only)
+    misses: int | None = None
 
 
 @dataclass(frozen=True)
@@ -70,15 +86,26 @@ def selection_pool(optimizer: Optimizer) -> list[tuple[str, np.ndarray, np.ndarr
 
 
 def most_robust(members: Sequence[PoolMember]) -> int:
-    """Index of the member with the fewest falls; among those the highest mean reward; then the earlier
-    member (so the distribution mean before any sample)."""
-    return min(range(len(members)), key=lambda k: (members[k].falls, -members[k].reward, k))
+    """Index of the member with the fewest falls; among those the fewest human-likeness misses (when
+    judged); then the highest mean reward; then the earlier member (so the distribution mean first)."""
+
+    def key(k: int) -> tuple:
+        m = members[k]
+        return (m.falls, 0 if m.misses is None else m.misses, -m.reward, k)
+
+    return min(range(len(members)), key=key)
 
 
-def select_robust(optimizer: Optimizer, executor: Executor) -> Selection:
+def select_robust(optimizer: Optimizer, executor: Executor, judge: Judge | None = None) -> Selection:
     """Score :func:`selection_pool` on ``optimizer.selection_trials`` common trials of the full task and
-    choose :func:`most_robust`."""
+    choose :func:`most_robust`; with ``selection_rank = "human_likeness"`` each member is also judged."""
     scenario = optimizer.scenario
+    by_likeness = scenario.optimizer.selection_rank == "human_likeness"
+    if by_likeness and judge is None:
+        raise ConfigError(
+            'optimizer.selection_rank = "human_likeness" needs a judge of walks '
+            "(gaitsim.analysis.candidates.count_misses) passed to the optimization"
+        )
     n = scenario.optimizer.selection_trials
     span = optimizer.space.init.upper - optimizer.space.init.lower
     trials = generation_trials(scenario, SELECTION_STREAM, span, count=n)
@@ -86,8 +113,11 @@ def select_robust(optimizer: Optimizer, executor: Executor) -> Selection:
     evals: list[Evaluation] = list(
         executor.map(evaluate, [Candidate(scenario, p, i, trials) for _, p, i in pool])
     )
+    misses: list[int | None] = [None] * len(pool)
+    if by_likeness and judge is not None:
+        misses = list(executor.map(judge, [(scenario, p, i) for _, p, i in pool]))
     members = tuple(
-        PoolMember(label, p, i, e.reward, e.falls, e.speed)
-        for (label, p, i), e in zip(pool, evals, strict=True)
+        PoolMember(label, p, i, e.reward, e.falls, e.speed, m)
+        for (label, p, i), e, m in zip(pool, evals, misses, strict=True)
     )
     return Selection(n, members, most_robust(members))
