@@ -89,47 +89,59 @@ def test_a_condition_seeded_from_another_comes_after_it(tmp_path):
 def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
     plan = plan_batch(load_batch(reference_file("batches", "weakness_set.toml")), tmp_path)
     assert [c.name for c in plan] == [
-        "speed_1.45",  # the full-strength control
         "speed_1.45_SOL0.8",
         "speed_1.45_SOL0.6",
+        "speed_1.45_GAS0.6_SOL0.6",
         "speed_1.45_GAS0.8",
         "speed_1.45_GAS0.6",
-        "speed_1.45_GAS0.6_SOL0.6",
         "speed_1.45_GAS0.3_SOL0.3",
-    ]
+    ]  # the full-strength control is the shipped speed_1.45.h5 itself
+    by_name = {c.name: c.scenario for c in plan}
     seed = reference_file("solutions", "speed_1.45.h5").resolve()
-    for c in plan[:5]:
-        assert c.scenario.objective.w_knee == 1.0  # as the shipped files ran (run W6)
-        assert c.scenario.optimizer.start == str(seed)  # absolute: resumable from any directory
-    # SOL+GAS 0.6 is the third robust stage from the SOL 0.6 walk (runs W7c, W7d, W8a), as it ran
-    both = plan[5].scenario
-    assert both.optimizer.start == str(
-        reference_file("candidates", "W7d_speed_1.45_GAS0.6_SOL0.6.h5").resolve()
+    for name in ("speed_1.45_SOL0.8", "speed_1.45_SOL0.6", "speed_1.45_GAS0.6_SOL0.6"):  # run W9
+        assert by_name[name].optimizer.start == str(seed)  # absolute: resumable from any directory
+        assert by_name[name].optimizer.selection_rank == "reward"  # as they ran
+    # the others are later stages from candidates: the file says which, and how each differed
+    candidates = reference_file("candidates")
+    assert by_name["speed_1.45_GAS0.8"].optimizer.start == str(
+        (candidates / "W9b_speed_1.45_GAS0.6.h5").resolve()
     )
-    assert (both.objective.w_knee, both.objective.w_speed, both.objective.w_fall) == (10.0, 3000.0, 3000.0)
-    assert (both.optimizer.evaluations, both.optimizer.selection_trials, both.task.duration) == (3, 16, 30.0)
-    # SOL+GAS 0.3 continues from a robust SOL+GAS 0.6 walk (run W7d's), not from the normal one (run W8b)
-    assert plan[-1].scenario.optimizer.start == both.optimizer.start
-    assert plan[-1].scenario.model.weakness == {"SOL": 0.3, "GAS": 0.3}
+    assert by_name["speed_1.45_GAS0.8"].optimizer.selection_rank == "human_likeness"
+    assert by_name["speed_1.45_GAS0.6"].optimizer.start == str(
+        (candidates / "W10_speed_1.45_GAS0.8.h5").resolve()
+    )
+    severe = by_name["speed_1.45_GAS0.3_SOL0.3"]
+    assert (severe.objective.w_speed, severe.optimizer.selection_trials) == (1000.0, 16)
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
+    # the 1.45 m/s walk's controller options (walk_target.toml's), without which its parameters are
+    # another walk
+    assert all(c.scenario.controller.ta_stance and c.scenario.controller.gas_preswing for c in plan)
+
+
+def _same_solution(a: Path, b: Path) -> bool:
+    ra, rb = read_results(a), read_results(b)
+    return np.array_equal(ra.params, rb.params) and np.array_equal(ra.init_state, rb.init_state)
 
 
 def test_each_shipped_weakness_file_is_what_the_batch_plans_for_it(tmp_path):
-    """The batch file records how every shipped condition ran (GAS 0.8 excepted: run W5's, documented)."""
+    """The batch file records how every shipped condition ran: the same scenario, and a start holding the
+    same solution (the runs named the 1.45 m/s walk by its candidate file, candidates/G3_g8.h5)."""
     from gaitsim.model.weakness import resolve_weakness
+    from gaitsim.optimize.defaults import resolve_start
     from gaitsim.scenario import load_scenario
 
     for c in plan_batch(load_batch(reference_file("batches", "weakness_set.toml")), tmp_path):
-        if c.name in ("speed_1.45", "speed_1.45_GAS0.8"):
-            continue
         planned = c.scenario.to_dict()
         shipped = load_scenario(reference_file("solutions", f"{c.name}.toml")).to_dict()
         assert resolve_weakness(planned["model"].pop("weakness")) == resolve_weakness(
             shipped["model"].pop("weakness")
         )
-        # the seed file (shipped tomls name it as the machine that ran them did)
-        assert Path(planned["optimizer"].pop("start")).name == Path(shipped["optimizer"].pop("start")).name
+        starts = (
+            Path(planned["optimizer"].pop("start")),
+            Path(resolve_start(shipped["optimizer"].pop("start"))),
+        )
+        assert _same_solution(*starts), (c.name, starts)
         planned.pop("name"), shipped.pop("name")
         assert planned == shipped, c.name
 

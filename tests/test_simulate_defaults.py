@@ -59,8 +59,8 @@ def test_init_on_defaults_takes_the_seed_walks_controller_options():
     s = build_scenario(None, weak=["SOL=0.6"], init=seed)
     assert s.controller.gas_preswing and s.controller.ta_stance
     assert s.optimizer.start == str(seed)
-    plain = build_scenario(reference_file("scenarios", "walk_target.toml"), init=seed)
-    assert not plain.controller.gas_preswing
+    plain = build_scenario(reference_file("scenarios", "walk_search.toml"), init=seed)
+    assert not plain.controller.gas_preswing  # walk_search.toml names no option
 
 
 def test_a_target_speed_starts_from_the_nearest_shipped_walk():
@@ -103,12 +103,13 @@ def test_a_condition_without_a_walk_says_so_and_fails(tmp_path):
 
 
 def test_the_target_scenario_s_bounds_contain_its_start():
-    """walk_target.toml narrows bounds to keep the push-off family (docs/optimizer.md, session 12); a start
+    """walk_target.toml narrows bounds to keep the family (docs/optimizer.md, sessions 12 and 17); a start
     outside them would be clipped on the first generation and the continuation would not start from the
-    shipped walk."""
+    shipped walk — and a walk of another family (without the bounded options) could not seed at all."""
     from gaitsim.optimize.space import SearchSpace
 
-    s = default_scenario(target_speed=1.45)
-    assert s.optimizer.lower and s.optimizer.upper  # the family's bounds are set
-    start = read_results(reference_file("solutions", "speed_1.45.h5"))
-    assert SearchSpace.for_scenario(s).contains(start.params, start.init_state)
+    for speed, path in shipped_speed_walks().items():  # each shipped walk seeds the runs near its speed
+        s = default_scenario(target_speed=speed)
+        assert s.optimizer.lower and s.optimizer.upper  # the family's bounds are set
+        start = read_results(path)
+        assert SearchSpace.for_scenario(s).contains(start.params, start.init_state), path.name
