@@ -113,3 +113,15 @@ def test_the_target_scenario_s_bounds_contain_its_start():
         assert s.optimizer.lower and s.optimizer.upper  # the family's bounds are set
         start = read_results(path)
         assert SearchSpace.for_scenario(s).contains(start.params, start.init_state), path.name
+
+
+def test_bounds_of_an_option_the_seed_walk_lacks_are_dropped():
+    """walk_target.toml bounds TA_5_ST (the ``ta_stance`` option's parameter); a seed walk found without
+    the option has no such parameter, so the bound goes and the others stay (a walk of another family still
+    seeds a run instead of failing on an unknown name)."""
+    from gaitsim.optimize.defaults import bounds_under
+
+    bounds = {"TA_5_ST": 0.7, "theta_tgt": 1.2, "GAS_0_PS": 0.5, "trunk_lean": 0.4}
+    assert bounds_under({"ta_stance": True, "gas_preswing": True}, bounds) == bounds
+    assert bounds_under({"ta_stance": False}, bounds) == {"theta_tgt": 1.2, "trunk_lean": 0.4}
+    assert bounds_under({}, {}) == {}

@@ -16,18 +16,22 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from types import SimpleNamespace
 
+from gaitsim.control.parameters import CONTROLLER_OPTIONS, controller_table
 from gaitsim.errors import ConfigError
 from gaitsim.model.weakness import weakness_label
 from gaitsim.paths import reference_data_dir, reference_file
 from gaitsim.results import read_results
 from gaitsim.scenario import Scenario, is_free_speed, load_scenario
+from gaitsim.simulation.initial_state import INIT_STATE_PARAMS
 
 #: m/s: a weakness without a target speed is simulated at the paper's 1.45 m/s.
 WEAKNESS_SPEED = 1.45
 SEARCH_SCENARIO = ("scenarios", "walk_search.toml")
 TARGET_SCENARIO = ("scenarios", "walk_target.toml")
 _SHIPPED_SPEED = re.compile(r"^speed_(\d+(?:\.\d+)?)\.h5$")
+_NO_OPTIONS = dict.fromkeys(CONTROLLER_OPTIONS, False)
 
 
 def condition_name(s: Scenario) -> str:
@@ -89,13 +93,27 @@ def default_scenario(
         shipped = f"reference_data/solutions/{nearest_walk(speed).name}"
     start = shipped if start is None else str(start)
     base = load_scenario(reference_file(*TARGET_SCENARIO))
+    controller = seed_controller(resolve_start(start))
     s = base.replace(
         task={"target_speed": speed},
         model={"weakness": weakness},
-        controller=seed_controller(resolve_start(start)),
-        optimizer={"start": start},
+        controller=controller,
+        optimizer={
+            "start": start,
+            "lower": bounds_under(controller, base.optimizer.lower),
+            "upper": bounds_under(controller, base.optimizer.upper),
+        },
     )
     return s.replace(name=condition_name(s))
+
+
+def bounds_under(controller: dict[str, bool], bounds: dict[str, float]) -> dict[str, float]:
+    """The ``bounds`` on parameters that exist under the seed walk's ``controller`` options: a bound on an
+    option's parameter (``TA_5_ST`` of ``ta_stance``) means nothing for a walk found without the option,
+    which then still seeds a run (with the bounds its own family had in common with this one)."""
+    known = set(controller_table(SimpleNamespace(**{**_NO_OPTIONS, **controller})).names)
+    known |= set(INIT_STATE_PARAMS.names)
+    return {name: value for name, value in bounds.items() if name in known}
 
 
 def seed_controller(path: str | Path) -> dict[str, bool]:
