@@ -108,20 +108,34 @@ def test_the_target_scenario_s_bounds_contain_its_start():
     shipped walk — and a walk of another family (without the bounded options) could not seed at all."""
     from gaitsim.optimize.space import SearchSpace
 
+    from gaitsim.scenario import load_scenario
+
+    family = load_scenario(reference_file("scenarios", "walk_target.toml"))
     for speed, path in shipped_speed_walks().items():  # each shipped walk seeds the runs near its speed
         s = default_scenario(target_speed=speed)
-        assert s.optimizer.lower and s.optimizer.upper  # the family's bounds are set
         start = read_results(path)
         assert SearchSpace.for_scenario(s).contains(start.params, start.init_state), path.name
+        if start.scenario.controller == family.controller:  # the family's own walks keep all its bounds
+            assert (s.optimizer.lower, s.optimizer.upper) == (family.optimizer.lower, family.optimizer.upper)
 
 
-def test_bounds_of_an_option_the_seed_walk_lacks_are_dropped():
-    """walk_target.toml bounds TA_5_ST (the ``ta_stance`` option's parameter); a seed walk found without
-    the option has no such parameter, so the bound goes and the others stay (a walk of another family still
-    seeds a run instead of failing on an unknown name)."""
-    from gaitsim.optimize.defaults import bounds_under
+def test_a_seed_walk_keeps_the_bounds_it_meets_and_no_others():
+    """walk_target.toml bounds the G3 family (TA_5_ST of the ``ta_stance`` option, theta_tgt <= 1.2, ...);
+    the session-12 walk H30 has no TA_5_ST and is checked here value by value against each bound."""
+    from gaitsim.control.parameters import controller_table
+    from gaitsim.optimize.defaults import seed_bounds
+    from gaitsim.scenario import load_scenario
 
-    bounds = {"TA_5_ST": 0.7, "theta_tgt": 1.2, "GAS_0_PS": 0.5, "trunk_lean": 0.4}
-    assert bounds_under({"ta_stance": True, "gas_preswing": True}, bounds) == bounds
-    assert bounds_under({"ta_stance": False}, bounds) == {"theta_tgt": 1.2, "trunk_lean": 0.4}
-    assert bounds_under({}, {}) == {}
+    base = load_scenario(reference_file("scenarios", "walk_target.toml")).optimizer
+    same = seed_bounds(reference_file("solutions", "speed_1.45.h5"), base.lower, base.upper)
+    assert same == (base.lower, base.upper)  # the walk the scenario continues meets all of them
+    old = reference_file("candidates", "H30.h5")
+    lower, upper = seed_bounds(old, base.lower, base.upper)
+    res = read_results(old)
+    value = dict(zip(controller_table(res.scenario.controller).names, res.params, strict=True))
+    assert "TA_5_ST" in base.upper and "TA_5_ST" not in upper and "TA_5_ST" not in value
+    for name, bound in base.lower.items():
+        assert (name in lower) == (value[name] >= bound), name
+    for name, bound in base.upper.items():
+        if name in value:
+            assert (name in upper) == (value[name] <= bound), name

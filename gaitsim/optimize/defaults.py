@@ -6,7 +6,8 @@
   seeded from the shipped normal walk nearest the target speed (1.45 m/s when only a weakness is given) —
   the paper's experiments start from a walk, not from nothing — under that walk's own controller options
   (its parameters are that walk only with them: a ``ta_stance`` walk without the option has TA's full
-  stance servo back).
+  stance servo back), and with those of ``walk_target.toml``'s bounds that it meets (:func:`seed_bounds`:
+  a walk of an older family is not clipped to a walk nobody found).
 
 The paper's literal recipe (uniform random start, its reward, rigid tendons) is
 ``reference_data/scenarios/paper.toml``.
@@ -16,9 +17,8 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from types import SimpleNamespace
 
-from gaitsim.control.parameters import CONTROLLER_OPTIONS, controller_table
+from gaitsim.control.parameters import controller_params_of_size, controller_table
 from gaitsim.errors import ConfigError
 from gaitsim.model.weakness import weakness_label
 from gaitsim.paths import reference_data_dir, reference_file
@@ -31,7 +31,6 @@ WEAKNESS_SPEED = 1.45
 SEARCH_SCENARIO = ("scenarios", "walk_search.toml")
 TARGET_SCENARIO = ("scenarios", "walk_target.toml")
 _SHIPPED_SPEED = re.compile(r"^speed_(\d+(?:\.\d+)?)\.h5$")
-_NO_OPTIONS = dict.fromkeys(CONTROLLER_OPTIONS, False)
 
 
 def condition_name(s: Scenario) -> str:
@@ -93,27 +92,33 @@ def default_scenario(
         shipped = f"reference_data/solutions/{nearest_walk(speed).name}"
     start = shipped if start is None else str(start)
     base = load_scenario(reference_file(*TARGET_SCENARIO))
-    controller = seed_controller(resolve_start(start))
+    seed = resolve_start(start)
+    lower, upper = seed_bounds(seed, base.optimizer.lower, base.optimizer.upper)
     s = base.replace(
         task={"target_speed": speed},
         model={"weakness": weakness},
-        controller=controller,
-        optimizer={
-            "start": start,
-            "lower": bounds_under(controller, base.optimizer.lower),
-            "upper": bounds_under(controller, base.optimizer.upper),
-        },
+        controller=seed_controller(seed),
+        optimizer={"start": start, "lower": lower, "upper": upper},
     )
     return s.replace(name=condition_name(s))
 
 
-def bounds_under(controller: dict[str, bool], bounds: dict[str, float]) -> dict[str, float]:
-    """The ``bounds`` on parameters that exist under the seed walk's ``controller`` options: a bound on an
-    option's parameter (``TA_5_ST`` of ``ta_stance``) means nothing for a walk found without the option,
-    which then still seeds a run (with the bounds its own family had in common with this one)."""
-    known = set(controller_table(SimpleNamespace(**{**_NO_OPTIONS, **controller})).names)
-    known |= set(INIT_STATE_PARAMS.names)
-    return {name: value for name, value in bounds.items() if name in known}
+def seed_bounds(
+    path: str | Path, lower: dict[str, float], upper: dict[str, float]
+) -> tuple[dict[str, float], dict[str, float]]:
+    """The target scenario's ``lower``/``upper`` bounds that the seed walk at ``path`` lies within. The
+    bounds keep a family of walks (docs/optimizer.md, sessions 12 and 17); a walk of another family —
+    without the bounded option's parameter (``TA_5_ST`` of ``ta_stance``), or outside a bound (a
+    session-10 walk leaning past ``theta_tgt`` 1.2) — would be clipped on the first generation to a walk
+    nobody found, so its run keeps only the bounds it already meets."""
+    res = read_results(path)
+    stored = res.scenario
+    table = controller_table(stored.controller) if stored else controller_params_of_size(res.params.size)
+    values = dict(zip(table.names, res.params, strict=True))
+    values |= dict(zip(INIT_STATE_PARAMS.names, res.init_state, strict=True))
+    kept_lower = {k: v for k, v in lower.items() if k in values and values[k] >= v}
+    kept_upper = {k: v for k, v in upper.items() if k in values and values[k] <= v}
+    return kept_lower, kept_upper
 
 
 def seed_controller(path: str | Path) -> dict[str, bool]:
