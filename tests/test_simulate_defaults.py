@@ -107,7 +107,6 @@ def test_the_target_scenario_s_bounds_contain_its_start():
     outside them would be clipped on the first generation and the continuation would not start from the
     shipped walk — and a walk of another family (without the bounded options) could not seed at all."""
     from gaitsim.optimize.space import SearchSpace
-
     from gaitsim.scenario import load_scenario
 
     family = load_scenario(reference_file("scenarios", "walk_target.toml"))
