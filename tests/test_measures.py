@@ -299,9 +299,11 @@ def test_the_shipped_walk_search_scenario_runs_a_smoke_optimization(tmp_path):
 
 
 def test_a_swing_foots_scuff_is_not_a_stance():
-    """The push-off walk scuffs the ground with its swing foot (loaded for a control step or two, 1 s in):
-    no footstep, toe-off, push-off or crouch is charged for it. Crouch recomputed per debounced stance."""
-    src = read_results(reference_file("solutions", "speed_1.45.h5"))
+    """The session-12 push-off walk (candidates/H30, the 1.45 m/s walk shipped until session 18; the walks
+    since train against scuffing) scuffs the ground with its swing foot (loaded for a control step or two,
+    1 s in): no footstep, toe-off, push-off or crouch is charged for it. Crouch recomputed per debounced
+    stance."""
+    src = read_results(reference_file("candidates", "H30.h5"))
     scenario = scenario_from_toml(src.scenario_toml).replace(
         task={"duration": 3.0}, objective={"w_crouch": 0.05, "crouch_limit": 15.0}
     )

@@ -233,7 +233,7 @@ def test_a_seed_file_of_another_configuration_is_mapped_by_its_own_scenario(tmp_
     from gaitsim.optimize.job import load_start
     from gaitsim.results import write_results
 
-    src = read_results(reference_file("solutions", "speed_1.45.h5"))
+    src = read_results(reference_file("candidates", "H30.h5"))  # the paper's 37 values, no option
     scen = scenario_from_toml(src.scenario_toml).replace(controller={"ta_stance": True})
     seeded = tmp_path / "ta_stance.h5"
     params = np.concatenate([src.params, [0.4]])
