@@ -47,6 +47,9 @@ class ControllerConfig:
     ta_late_swing: bool = False
     #: one more searched parameter, GAS_0_PS: GAS excitation added in swing initiation (the push-off)
     gas_preswing: bool = False
+    #: three more searched parameters, LS_ANGLE, SOL_0_LS, GAS_0_LS: SOL and GAS excitation added in late
+    #: single stance (the stance leg behind the vertical by LS_ANGLE), SCONE's LateStance push-off phase
+    late_stance: bool = False
 
 
 @dataclass(frozen=True)

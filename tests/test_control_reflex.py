@@ -471,6 +471,48 @@ def test_gas_preswing_drives_the_trailing_legs_gastrocnemius_in_swing_initiation
         ReflexController(gains, gas_preswing=True)
 
 
+# ----------------------------------------------------------------------------- late_stance option
+def test_late_stance_drives_the_calf_once_the_stance_leg_is_behind_the_vertical():
+    from gaitsim.control.parameters import LATE_STANCE_PARAMS, controller_params
+
+    table = controller_params(late_stance=True)
+    assert table.names[37:] == LATE_STANCE_PARAMS.names == ("LS_ANGLE", "SOL_0_LS", "GAS_0_LS")
+    assert controller_params(gas_preswing=True, late_stance=True).names[-4:] == (
+        "GAS_0_PS",
+        "LS_ANGLE",
+        "SOL_0_LS",
+        "GAS_0_LS",
+    )
+    gains = params(SOL_1_FG=1.0, GAS_2_FG=1.0)
+    late = np.concatenate([gains, [1.0, 0.2, 0.3]])  # late stance 10 deg behind the vertical
+    force = {("soleus", R): 0.5, ("gastroc", R): 0.5}
+    sol_fb, gas_fb = 1.2 * 0.5, 1.2 * 0.5  # SOL_1_FG, GAS_2_FG = 1.2 * p per unit force
+    # single stance, the right leg (knee straight) 15 deg behind the vertical: leg angle 105 deg > 100
+    ctrl, u = run(late, obs(load=(1.0, 0.0), phi_hip=(PI + D(15), PI), force=force), late_stance=True)
+    assert ctrl.physical("LS_ANGLE") == pytest.approx(D(10))
+    assert excitation(u, "soleus", R) == pytest.approx(0.01 + sol_fb + 0.2)
+    assert excitation(u, "gastroc", R) == pytest.approx(0.01 + gas_fb + 0.3)
+    # 5 deg behind: still early stance, no drive
+    _, u = run(late, obs(load=(1.0, 0.0), phi_hip=(PI + D(5), PI), force=force), late_stance=True)
+    assert excitation(u, "soleus", R) == pytest.approx(0.01 + sol_fb)
+    assert excitation(u, "gastroc", R) == pytest.approx(0.01 + gas_fb)
+    # the angle is the world's: the same hip with the trunk pitched 8 deg forward is 103 deg
+    o = obs(load=(1.0, 0.0), phi_hip=(PI + D(5), PI), theta=D(8), force=force)
+    _, u = run(late, o, late_stance=True)
+    assert excitation(u, "soleus", R) == pytest.approx(0.01 + sol_fb + 0.2)
+    # swing initiation (double support, the right leg behind) is gas_preswing's phase, not late stance's
+    o = obs(load=(0.4, 0.7), phi_hip=(PI + D(20), PI - D(10)), force=force)
+    ctrl, u = run(late, o, late_stance=True)
+    assert ctrl.legs[R].swing_init
+    assert excitation(u, "soleus", R) == pytest.approx(0.01 + sol_fb)
+    # at its nominal zeros the option is the paper's law, bit for bit
+    nominal = np.concatenate([gains, [1.0, 0.0, 0.0]])
+    o = obs(load=(1.0, 0.0), phi_hip=(PI + D(15), PI), force=force)
+    np.testing.assert_array_equal(run(nominal, o, late_stance=True)[1], run(gains, o)[1])
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(gains, late_stance=True)
+
+
 # ------------------------------------------------------------------------------- ta_stance option
 def test_ta_stance_scales_the_tibialis_servo_in_stance_only():
     from gaitsim.control.parameters import TA_STANCE_PARAMS, controller_params

@@ -168,12 +168,48 @@ GAS_PRESWING_PARAMS = ParamTable(
 )
 """Extra searched parameter of the ``gas_preswing`` controller option, appended after the others."""
 
+LATE_STANCE_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name="LS_ANGLE",
+            nominal=1.0,
+            lower=0.0,
+            upper=3.0,
+            scale=10.0 * _DEG,
+            unit="rad",
+            doc="Late stance (option late_stance) begins when the stance leg (hip-ankle line, world frame) "
+            "is this far behind the vertical: SCONE's LateStance state, the calf's push-off phase. "
+            "Physical = p*10 deg; bounds 0..30 deg.",
+        ),
+        ParamSpec(
+            name="SOL_0_LS",
+            nominal=0.0,
+            lower=0.0,
+            upper=1.0,
+            unit="1",
+            doc="Excitation added to the soleus in late single stance (option late_stance). 0 = the "
+            "paper's law.",
+        ),
+        ParamSpec(
+            name="GAS_0_LS",
+            nominal=0.0,
+            lower=0.0,
+            upper=1.0,
+            unit="1",
+            doc="Excitation added to the gastrocnemius in late single stance (option late_stance). 0 = the "
+            "paper's law.",
+        ),
+    ]
+)
+"""Extra searched parameters of the ``late_stance`` controller option, appended after the others."""
+
 #: the controller options that add searched parameters, in the order their parameters are appended
 CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "stance_bias": STANCE_BIAS_PARAMS,
     "ta_stance": TA_STANCE_PARAMS,
     "ta_late_swing": TA_LATE_SWING_PARAMS,
     "gas_preswing": GAS_PRESWING_PARAMS,
+    "late_stance": LATE_STANCE_PARAMS,
 }
 
 
@@ -183,10 +219,12 @@ def controller_params(
     ta_stance: bool = False,
     ta_late_swing: bool = False,
     gas_preswing: bool = False,
+    late_stance: bool = False,
 ) -> ParamTable:
     """The searched controller table of a controller configuration: the 37, then each option's
     parameters (:data:`CONTROLLER_OPTIONS` order) where that option is on."""
-    on = dict(zip(CONTROLLER_OPTIONS, (stance_bias, ta_stance, ta_late_swing, gas_preswing), strict=True))
+    flags = (stance_bias, ta_stance, ta_late_swing, gas_preswing, late_stance)
+    on = dict(zip(CONTROLLER_OPTIONS, flags, strict=True))
     if not any(on.values()):
         return CONTROL_PARAMS
     specs = CONTROL_PARAMS.specs
@@ -209,8 +247,9 @@ def controller_table(options: object) -> ParamTable:
 
 def controller_params_of_size(n_values: int) -> ParamTable:
     """The controller table that has ``n_values`` parameters, where only one configuration has that
-    length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing`` or ``gas_preswing``, so a
-    38-value vector needs its scenario to say which: :func:`controller_params` of that scenario's options)."""
+    length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing`` or ``gas_preswing`` and 40 is
+    ``stance_bias``, ``late_stance`` or those three together, so such a vector needs its scenario to say
+    which: :func:`controller_params` of that scenario's options)."""
     matches = [
         table
         for flags in itertools.product((False, True), repeat=len(CONTROLLER_OPTIONS))

@@ -100,6 +100,7 @@ class ReflexController:
         ta_stance: bool = False,
         ta_late_swing: bool = False,
         gas_preswing: bool = False,
+        late_stance: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
         table = controller_params(
@@ -107,6 +108,7 @@ class ReflexController:
             ta_stance=ta_stance,
             ta_late_swing=ta_late_swing,
             gas_preswing=gas_preswing,
+            late_stance=late_stance,
         )
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
@@ -130,6 +132,14 @@ class ReflexController:
         #: GAS excitation added in swing initiation (``gas_preswing`` option); adding 0.0 to an excitation
         #: (>= 0.01) is exact, so without the option the law is unchanged bit for bit
         self._gas_ps = self._physical[table.index("GAS_0_PS")] if gas_preswing else 0.0
+        #: late single stance (``late_stance`` option): the world leg angle (rad from the forward horizontal)
+        #: beyond which SOL and GAS get their added excitation; without the option no leg angle reaches it
+        if late_stance:
+            self._ls_angle = 0.5 * math.pi + self._physical[table.index("LS_ANGLE")]
+            self._sol_ls = self._physical[table.index("SOL_0_LS")]
+            self._gas_ls = self._physical[table.index("GAS_0_LS")]
+        else:
+            self._ls_angle, self._sol_ls, self._gas_ls = math.inf, 0.0, 0.0
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -330,6 +340,9 @@ class ReflexController:
             sol += self._bias[1] + sol_1
             if init:  # gas_preswing: the trailing leg's push-off
                 gas += self._gas_ps
+            elif sa[i + _ALPHA] + sa[_THETA] > self._ls_angle:  # late_stance: single stance, leg behind
+                gas += self._gas_ls
+                sol += self._sol_ls
         # ta_late_swing: in the hold phase the target moves toward plantarflexion (hold_leg is swing only);
         # without the option the target is ankle_tgt itself, so the paper's law is unchanged bit for bit
         servo_tgt = ankle_tgt + self._ta_late if hold_leg else ankle_tgt
