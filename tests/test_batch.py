@@ -91,32 +91,21 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
     assert [c.name for c in plan] == [
         "speed_1.45_SOL0.8",
         "speed_1.45_SOL0.6",
-        "speed_1.45_GAS0.6_SOL0.6",
         "speed_1.45_GAS0.8",
         "speed_1.45_GAS0.6",
+        "speed_1.45_GAS0.6_SOL0.6",
         "speed_1.45_GAS0.3_SOL0.3",
     ]  # the full-strength control is the shipped speed_1.45.h5 itself
-    by_name = {c.name: c.scenario for c in plan}
     seed = reference_file("solutions", "speed_1.45.h5").resolve()
-    for name in ("speed_1.45_SOL0.8", "speed_1.45_SOL0.6", "speed_1.45_GAS0.6_SOL0.6"):  # run W9
-        assert by_name[name].optimizer.start == str(seed)  # absolute: resumable from any directory
-        assert by_name[name].optimizer.selection_rank == "reward"  # as they ran
-    # the others are later stages from candidates: the file says which, and how each differed
-    candidates = reference_file("candidates")
-    assert by_name["speed_1.45_GAS0.8"].optimizer.start == str(
-        (candidates / "W9b_speed_1.45_GAS0.6.h5").resolve()
-    )
-    assert by_name["speed_1.45_GAS0.8"].optimizer.selection_rank == "human_likeness"
-    assert by_name["speed_1.45_GAS0.6"].optimizer.start == str(
-        (candidates / "W10_speed_1.45_GAS0.8.h5").resolve()
-    )
-    severe = by_name["speed_1.45_GAS0.3_SOL0.3"]
-    assert (severe.objective.w_speed, severe.optimizer.selection_trials) == (1000.0, 16)
+    for c in plan:  # run W13: every condition one stage from the 1.45 m/s walk
+        assert c.scenario.optimizer.start == str(seed)  # absolute: resumable from any directory
+        assert c.scenario.optimizer.selection_rank == "human_likeness"  # walk_target.toml's
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
     # the 1.45 m/s walk's controller options (walk_target.toml's), without which its parameters are
     # another walk
-    assert all(c.scenario.controller.ta_stance and c.scenario.controller.gas_preswing for c in plan)
+    controllers = [c.scenario.controller for c in plan]
+    assert all(k.ta_stance and k.gas_preswing and k.late_stance for k in controllers)
 
 
 def _same_solution(a: Path, b: Path) -> bool:
@@ -126,7 +115,7 @@ def _same_solution(a: Path, b: Path) -> bool:
 
 def test_each_shipped_weakness_file_is_what_the_batch_plans_for_it(tmp_path):
     """The batch file records how every shipped condition ran: the same scenario, and a start holding the
-    same solution (the runs named the 1.45 m/s walk by its candidate file, candidates/G3_g8.h5)."""
+    same solution (a shipped file names its start relative to the repository, the plan absolutely)."""
     from gaitsim.model.weakness import resolve_weakness
     from gaitsim.optimize.defaults import resolve_start
     from gaitsim.scenario import load_scenario
