@@ -152,17 +152,21 @@ TA_LATE_SWING_PARAMS = ParamTable(
 )
 """Extra searched parameter of the ``ta_late_swing`` controller option, appended after the others."""
 
+
+def _drive(name: str, doc: str) -> ParamSpec:
+    """An excitation an option adds in one phase (0..1); nominal 0, so the option at nominal is the paper's
+    law bit for bit."""
+    doc = f"{doc} 0 = the paper's law."
+    return ParamSpec(name=name, nominal=0.0, lower=0.0, upper=1.0, unit="1", doc=doc)
+
+
 GAS_PRESWING_PARAMS = ParamTable(
     [
-        ParamSpec(
-            name="GAS_0_PS",
-            nominal=0.0,
-            lower=0.0,
-            upper=1.0,
-            unit="1",
-            doc="Excitation added to the trailing leg's gastrocnemius in swing initiation (double support, "
+        _drive(
+            "GAS_0_PS",
+            "Excitation added to the trailing leg's gastrocnemius in swing initiation (double support, "
             "the law's pre-swing; option gas_preswing): the calf's push-off, which its force feedback alone "
-            "lets fade as the leg unloads. 0 = the paper's law.",
+            "lets fade as the leg unloads.",
         )
     ]
 )
@@ -170,35 +174,17 @@ GAS_PRESWING_PARAMS = ParamTable(
 
 LATE_STANCE_PARAMS = ParamTable(
     [
-        ParamSpec(
-            name="LS_ANGLE",
-            nominal=1.0,
-            lower=0.0,
-            upper=3.0,
-            scale=10.0 * _DEG,
-            unit="rad",
-            doc="Late stance (option late_stance) begins when the stance leg (hip-ankle line, world frame) "
-            "is this far behind the vertical: SCONE's LateStance state, the calf's push-off phase. "
-            "Physical = p*10 deg; bounds 0..30 deg.",
+        _angle(
+            "LS_ANGLE",
+            10.0,
+            0.0,
+            0.0,
+            3.0,
+            "Late stance (option late_stance) begins when the stance leg (hip-ankle line, world frame) "
+            "is this far behind the vertical: SCONE's LateStance state, the calf's push-off phase.",
         ),
-        ParamSpec(
-            name="SOL_0_LS",
-            nominal=0.0,
-            lower=0.0,
-            upper=1.0,
-            unit="1",
-            doc="Excitation added to the soleus in late single stance (option late_stance). 0 = the "
-            "paper's law.",
-        ),
-        ParamSpec(
-            name="GAS_0_LS",
-            nominal=0.0,
-            lower=0.0,
-            upper=1.0,
-            unit="1",
-            doc="Excitation added to the gastrocnemius in late single stance (option late_stance). 0 = the "
-            "paper's law.",
-        ),
+        _drive("SOL_0_LS", "Excitation added to the soleus in late single stance (late_stance)."),
+        _drive("GAS_0_LS", "Excitation added to the gastrocnemius in late single stance (late_stance)."),
     ]
 )
 """Extra searched parameters of the ``late_stance`` controller option, appended after the others."""
