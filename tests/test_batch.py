@@ -96,10 +96,26 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
         "speed_1.45_GAS0.6_SOL0.6",
         "speed_1.45_GAS0.3_SOL0.3",
     ]  # the full-strength control is the shipped speed_1.45.h5 itself
-    seed = reference_file("solutions", "speed_1.45.h5").resolve()
-    for c in plan:  # run W13: every condition one stage from the 1.45 m/s walk
-        assert c.scenario.optimizer.start == str(seed)  # absolute: resumable from any directory
-        assert c.scenario.optimizer.selection_rank == "human_likeness"  # walk_target.toml's
+    by_name = {c.name: c.scenario for c in plan}
+    candidates = reference_file("candidates")
+    # each condition's later stage starts from its earlier one (run W13 from the 1.45 m/s walk, then W13b),
+    # named absolutely so that the batch resumes from any directory
+    for name in ("speed_1.45_SOL0.8", "speed_1.45_SOL0.6", "speed_1.45_GAS0.6", "speed_1.45_GAS0.6_SOL0.6"):
+        assert by_name[name].optimizer.start == str((candidates / f"W13_{name}.h5").resolve())
+    assert by_name["speed_1.45_GAS0.3_SOL0.3"].optimizer.start == str(
+        (candidates / "W13b_speed_1.45_GAS0.3_SOL0.3.h5").resolve()
+    )
+    # GAS 0.8 from the GAS 0.6 walk (run W13e)
+    gas06 = reference_file("solutions", "speed_1.45_GAS0.6.h5").resolve()
+    assert by_name["speed_1.45_GAS0.8"].optimizer.start == str(gas06)
+    # the later stages' robust recipe, and the speed term doubled where the first stage was slow
+    assert {(s.optimizer.evaluations, s.optimizer.selection_trials) for s in by_name.values()} == {
+        (6, 16),
+        (4, 16),
+    }
+    assert by_name["speed_1.45_SOL0.6"].objective.w_speed == 1000.0
+    assert by_name["speed_1.45_SOL0.8"].objective.w_speed == 500.0  # walk_target.toml's
+    assert all(s.optimizer.selection_rank == "human_likeness" for s in by_name.values())  # walk_target.toml's
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
     # the 1.45 m/s walk's controller options (walk_target.toml's), without which its parameters are
