@@ -176,11 +176,11 @@ LATE_STANCE_PARAMS = ParamTable(
     [
         _angle(
             "LS_ANGLE",
-            10.0,
-            0.0,
-            0.0,
-            3.0,
-            "Late stance (option late_stance) begins when the stance leg (hip-ankle line, world frame) "
+            scale_deg=10.0,
+            offset_deg=0.0,
+            lower=0.0,
+            upper=3.0,
+            doc="Late stance (option late_stance) begins when the stance leg (hip-ankle line, world frame) "
             "is this far behind the vertical: SCONE's LateStance state, the calf's push-off phase.",
         ),
         _drive("SOL_0_LS", "Excitation added to the soleus in late single stance (late_stance)."),
@@ -199,23 +199,18 @@ CONTROLLER_OPTIONS: dict[str, ParamTable] = {
 }
 
 
-def controller_params(
-    *,
-    stance_bias: bool = False,
-    ta_stance: bool = False,
-    ta_late_swing: bool = False,
-    gas_preswing: bool = False,
-    late_stance: bool = False,
-) -> ParamTable:
-    """The searched controller table of a controller configuration: the 37, then each option's
-    parameters (:data:`CONTROLLER_OPTIONS` order) where that option is on."""
-    flags = (stance_bias, ta_stance, ta_late_swing, gas_preswing, late_stance)
-    on = dict(zip(CONTROLLER_OPTIONS, flags, strict=True))
-    if not any(on.values()):
+def controller_params(**options: bool) -> ParamTable:
+    """The searched controller table of a controller configuration (keyword flags named as in
+    :data:`CONTROLLER_OPTIONS`, each False when left out): the 37, then each option's parameters
+    (:data:`CONTROLLER_OPTIONS` order) where that option is on."""
+    unknown = sorted(set(options) - set(CONTROLLER_OPTIONS))
+    if unknown:
+        raise TypeError(f"controller_params: unknown controller option(s) {unknown}")
+    if not any(options.values()):
         return CONTROL_PARAMS
     specs = CONTROL_PARAMS.specs
     for option, table in CONTROLLER_OPTIONS.items():
-        specs += table.specs if on[option] else ()
+        specs += table.specs if options.get(option) else ()
     return ParamTable(specs)
 
 
