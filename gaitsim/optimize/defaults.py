@@ -30,6 +30,14 @@ from gaitsim.simulation.initial_state import INIT_STATE_PARAMS
 WEAKNESS_SPEED = 1.45
 SEARCH_SCENARIO = ("scenarios", "walk_search.toml")
 TARGET_SCENARIO = ("scenarios", "walk_target.toml")
+#: A weakness run's overrides of ``walk_target.toml`` (run D06, docs/optimizer.md session 19): from the
+#: 1.45 m/s walk, SOL 0.6 with walk_target.toml as it is ended robust but 0.062 m/s slow (run W13: 1.388);
+#: with the speed term doubled, 6 walks per candidate, a smaller step and 16 selection trials, one stage
+#: walked 1.432 m/s, 100/100/100 % robust — the recipe the weakness batch's second stages used (run W13b).
+WEAKNESS_RECIPE: dict[str, dict[str, float]] = {
+    "objective": {"w_speed": 1000.0},
+    "optimizer": {"evaluations": 6, "sigma0": 0.01, "selection_trials": 16},
+}
 _SHIPPED_SPEED = re.compile(r"^speed_(\d+(?:\.\d+)?)\.h5$")
 
 
@@ -94,6 +102,8 @@ def default_scenario(
     base = load_scenario(reference_file(*TARGET_SCENARIO))
     seed = resolve_start(start)
     lower, upper = seed_bounds(seed, base.optimizer.lower, base.optimizer.upper)
+    if weakness:
+        base = base.replace(**WEAKNESS_RECIPE)
     s = base.replace(
         task={"target_speed": speed},
         model={"weakness": weakness},
