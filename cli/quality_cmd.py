@@ -15,6 +15,7 @@ from rich.table import Table
 from gaitsim.analysis import load_cycles
 from gaitsim.analysis.candidates import checkpoint_candidates, rank_candidates, replay_candidate
 from gaitsim.analysis.human_likeness import assess_human_likeness
+from gaitsim.analysis.kinetics import normal_push_off, walk_push_off
 from gaitsim.errors import InputFileError
 from gaitsim.optimize.executors import make_executor
 from gaitsim.optimize.job import checkpoint_path
@@ -35,9 +36,15 @@ def quality_cmd(
         source = results
         if read_results(results).trajectory is None:
             source = replay_file(results, Path(tmp) / "replay.h5", duration=duration)
-        h = assess_human_likeness(load_cycles(source))
+        cycles = load_cycles(source)
+        h = assess_human_likeness(cycles)
+        walk = read_results(source)
+        pushes = walk_push_off(walk, cycles) if walk.scenario is not None else {}
+    normal = normal_push_off(h.normative_class)
     if json_out:
-        typer.echo(json.dumps(h.as_dict(), indent=2))
+        payload = h.as_dict()
+        payload["push_off"] = {side: p.as_dict() for side, p in pushes.items()} | {"normal": normal.as_dict()}
+        typer.echo(json.dumps(payload, indent=2))
     else:
         table = Table(title=f"{results.name}: {h.speed:.2f} m/s vs Schwartz 2008 {h.normative_class}")
         for col in ("side", "R hip/knee/ankle", "RMSE (deg)", "cadence", "stance knee min"):
@@ -62,9 +69,21 @@ def quality_cmd(
                 offsets.add_row(
                     side, part, *(f"{values.get(k, float('nan')):+.1f}" for k in ("hip", "knee", "ankle"))
                 )
+        kinetics = Table(title="push-off: ankle plantarflexor moment and power on the mean cycle")
+        for col in ("", "moment peak (N·m/kg)", "at (% cycle)", "power peak (W/kg)", "at (% cycle)"):
+            kinetics.add_column(col)
+        for side, p in [*pushes.items(), (f"Schwartz {h.normative_class}", normal)]:
+            kinetics.add_row(
+                side,
+                f"{p.moment_peak:.2f}",
+                f"{p.moment_peak_pct:.0f}",
+                f"{p.power_peak:.2f}",
+                f"{p.power_peak_pct:.0f}",
+            )
         console = Console()
         console.print(table)
         console.print(offsets)
+        console.print(kinetics)
         console.print("human-like: yes" if h.passed else "not yet human-like: " + "; ".join(h.misses))
     if not h.passed:
         raise typer.Exit(1)

@@ -52,6 +52,11 @@ def test_the_shipped_walk_is_not_human_like_for_the_reasons_measured():
         assert q["hip_range"] > 65  # 72 deg
         assert q["solgas_late_pct"] == 0  # no push-off
     assert 0.7 < h["speed"] < 0.85
+    # the ankle kinetics of both legs beside the normal ones of the matched class
+    from gaitsim.analysis.kinetics import normal_push_off
+
+    assert set(h["push_off"]) == {"r", "l", "normal"}
+    assert h["push_off"]["normal"] == normal_push_off(h["normative_class"]).as_dict()
 
 
 def test_stepping_in_place_is_not_walking(tmp_path):

@@ -70,7 +70,7 @@ def normative_cycles(name: str, leg_length: float | None = None) -> GaitCycles:
     name = canonical_class(name)
     info = class_table()["classes"][name]
     frame = _curves()
-    frame = frame[frame["speed_class"] == name]
+    frame = frame[(frame["speed_class"] == name) & frame["quantity"].isin(TABLES)]
     foot_off = float(info["foot_off_pct"])
     tables: dict[str, dict[str, np.ndarray]] = {"angle": {}, "grf": {}, "excitation": {}}
     sds: dict[str, dict[str, np.ndarray]] = {"angle": {}, "grf": {}, "excitation": {}}
@@ -117,6 +117,26 @@ def normative_cycles(name: str, leg_length: float | None = None) -> GaitCycles:
             "licence": class_table()["licence"],
         },
     )
+
+
+#: quantities of the curves file that are joint kinetics (not :class:`GaitCycles` curves)
+KINETICS = ("moment", "power")
+
+
+def normative_kinetics(name: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """``"<joint>_moment"`` (N·m/kg; hip and knee extensor +, ankle plantarflexor +) and ``"<joint>_power"``
+    (W/kg, generation +) of one class: ``(mean, sd)`` over 0..100 % of the gait cycle (101 points)."""
+    frame = _curves()
+    frame = frame[(frame["speed_class"] == canonical_class(name)) & frame["quantity"].isin(KINETICS)]
+    out = {}
+    for (quantity, key), group in frame.groupby(["quantity", "key"]):
+        group = group.sort_values("pct_cycle")
+        pct = group["pct_cycle"].to_numpy(float)
+        out[f"{key}_{quantity}"] = (
+            np.interp(PCT, pct, group["mean"].to_numpy(float)),
+            np.interp(PCT, pct, group["sd"].to_numpy(float)),
+        )
+    return out
 
 
 def emg_on_off() -> dict[str, list[tuple[float, float]]]:
