@@ -29,6 +29,7 @@ from gaitsim.optimize.job import optimize_to_results
 from gaitsim.results import write_results
 from gaitsim.scenario import Scenario, load_scenario
 from gaitsim.simulation.replay import replay, solution_summary
+from gaitsim.walking import TARGET_SPEED_BAND
 from gaitsim_cli.options import (
     HorizonOption,
     JsonOption,
@@ -323,7 +324,7 @@ def sweep_cmd(
     ] = 3,
     tolerance: Annotated[
         float, typer.Option(help="m/s: a speed is reached when its last 10 s are this close to the target.")
-    ] = 0.05,
+    ] = TARGET_SPEED_BAND,
     duration: HorizonOption = None,
     set_: SetOption = None,
     robustness_trials: RobustnessTrialsOption = 10,

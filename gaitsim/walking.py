@@ -33,6 +33,11 @@ def window_speed(time: np.ndarray, x: np.ndarray, *, start: float | None = None)
     return float((x[-1] - x[first]) / elapsed) if elapsed > 0 else None
 
 
+#: m/s: how far a target-speed walk's final speed may lie from its target (the human-like-walk issue's
+#: acceptance); the sweep's stage tolerance and the candidates' speed rule
+TARGET_SPEED_BAND = 0.05
+
+
 def final_speed(time: np.ndarray, x: np.ndarray, end: float, window: float = 10.0) -> float:
     """The speed a simulated walk settles at (m/s): mean forward speed over the last ``window`` s before
     ``end`` (its simulated duration, s), the start being a transient; what a target speed is judged by.

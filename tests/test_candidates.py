@@ -93,3 +93,28 @@ def test_a_file_that_is_no_checkpoint_is_one_line_error(tmp_path):
     r = runner.invoke(app, ["candidates", str(missing)])
     assert r.exit_code == 2
     assert r.output.strip().splitlines() == [f"gaitsim: error: {missing}: no checkpoint found"]
+
+
+def test_a_target_speed_run_counts_a_walk_off_its_target_as_a_miss(tmp_path):
+    """The shipped 1.45 m/s walk judged as a candidate of a 1.45, a 1.80 and a free-speed run: the same
+    walk and human-likeness rules, one more miss only where its last 10 s (1.43 m/s) miss the target band."""
+    from gaitsim.analysis.candidates import Candidate, measure_candidate
+    from gaitsim.walking import TARGET_SPEED_BAND, final_speed
+
+    src = read_results(reference_file("solutions", "speed_1.45.h5"))
+    cand = Candidate(0, float("nan"), src.params, src.init_state)
+    judged = {
+        v: measure_candidate((src.scenario.replace(task={"target_speed": v}), cand, 12.0))
+        for v in (1.45, 1.8, 0.0)
+    }
+    rules = len(judged[1.45].quality.misses)
+    assert [len(q.quality.misses) for q in judged.values()] == [rules] * 3
+    assert [q.off_target for q in judged.values()] == [False, True, False]
+    assert [q.misses for q in judged.values()] == [rules, rules + 1, rules]
+    # the rule's speed, recomputed from the replay's pelvis
+    from gaitsim.model.names import COORDINATES
+
+    walk = replay_file(reference_file("solutions", "speed_1.45.h5"), tmp_path / "w.h5", duration=12.0)
+    tr = read_results(walk).trajectory
+    final = final_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], 12.0)
+    assert abs(final - 1.45) <= TARGET_SPEED_BAND < abs(final - 1.8)

@@ -4,9 +4,12 @@ The reward and the human-like-walk rules disagree inside one run: session 16's r
 reward whose walk misses 16 of the rules, while its generation 13's best misses 7 (hip and knee within
 the issue's R and RMSE limits). The reward is what the search climbs; the rules are how a walk is judged
 (:mod:`gaitsim.analysis.human_likeness`), so after a run every generation's best (kept in the checkpoint)
-is replayed once, unperturbed, over ``duration`` and measured against normal adults at its own speed. The
-ranking: walks that do not fall first, then fewest misses, then the higher reward (then the earlier
-generation). Robustness is not measured here — `gaitsim robustness` judges the chosen walk.
+is replayed once, unperturbed, over ``duration`` and measured against normal adults at its own speed. A
+run with a target speed also judges the walk's final speed (its last 10 s) against the target, one more
+rule (:data:`gaitsim.walking.TARGET_SPEED_BAND`): the human-likeness rules know no target, so without it
+a walk one miss better but far from the target would rank first. The ranking: walks that do not fall
+first, then fewest misses, then the higher reward (then the earlier generation). Robustness is not
+measured here — `gaitsim robustness` judges the chosen walk.
 """
 
 from __future__ import annotations
@@ -20,11 +23,13 @@ import numpy as np
 
 from gaitsim.analysis.human_likeness import HumanLikeness, assess_human_likeness
 from gaitsim.analysis.sources import results_cycles
+from gaitsim.model.names import COORDINATES
 from gaitsim.optimize.cmaes import read_checkpoint
 from gaitsim.results import Results
-from gaitsim.scenario import Scenario, scenario_from_toml
+from gaitsim.scenario import Scenario, is_free_speed, scenario_from_toml
 from gaitsim.simulation.replay import outcome_to_results
 from gaitsim.simulation.rollout import run_episode
+from gaitsim.walking import TARGET_SPEED_BAND, final_speed
 
 
 @dataclass(frozen=True)
@@ -46,11 +51,15 @@ class CandidateQuality:
     duration: float  #: s walked
     speed: float  #: m/s, as the human-likeness measurement computes it (nan without cycles)
     quality: HumanLikeness | None  #: None when the replay has no complete gait cycle
+    #: the final speed lies outside the target-speed band (False without a target speed)
+    off_target: bool = False
 
     @property
     def misses(self) -> int:
-        """Failed human-likeness rules (every rule counts as failed for a walk without cycles)."""
-        return len(self.quality.misses) if self.quality is not None else 10**6
+        """Failed rules: human-likeness and the target speed (every rule failed for a walk without cycles)."""
+        if self.quality is None:
+            return 10**6
+        return len(self.quality.misses) + int(self.off_target)
 
     def rank_key(self) -> tuple:
         return (self.fell, self.misses, -self.candidate.reward, self.candidate.generation)
@@ -79,7 +88,15 @@ def measure_candidate(job: tuple[Scenario, Candidate, float]) -> CandidateQualit
     cycles = results_cycles(res)  # None: no complete gait cycle, a walk that fell early
     quality = assess_human_likeness(cycles) if cycles is not None else None
     speed = quality.speed if quality is not None else float("nan")
-    return CandidateQuality(candidate, bool(res.fell), float(res.duration), float(speed), quality)
+    target = scenario.task.target_speed
+    off_target = False
+    if not is_free_speed(target):
+        tr = res.trajectory
+        final = final_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], res.duration)
+        off_target = not abs(final - target) <= TARGET_SPEED_BAND  # NaN (no window) is off
+    return CandidateQuality(
+        candidate, bool(res.fell), float(res.duration), float(speed), quality, off_target=off_target
+    )
 
 
 def count_misses(job: tuple[Scenario, np.ndarray, np.ndarray]) -> int:

@@ -24,7 +24,7 @@ from gaitsim.optimize.job import run_or_reuse
 from gaitsim.results import Results
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.replay import replay
-from gaitsim.walking import final_speed
+from gaitsim.walking import TARGET_SPEED_BAND, final_speed
 
 
 @dataclass(frozen=True)
@@ -92,7 +92,7 @@ def run_sweep(
     *,
     executor: Executor,
     max_stages: int = 1,
-    tolerance: float = 0.05,
+    tolerance: float = TARGET_SPEED_BAND,
     on_step: Callable[[SweepOutcome], None] | None = None,
     **progress,
 ) -> list[SweepOutcome]:
