@@ -100,14 +100,22 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
     candidates = reference_file("candidates")
     # each condition's later stage starts from its earlier one (run W13 from the 1.45 m/s walk, then W13b),
     # named absolutely so that the batch resumes from any directory
-    for name in ("speed_1.45_SOL0.8", "speed_1.45_SOL0.6", "speed_1.45_GAS0.6", "speed_1.45_GAS0.6_SOL0.6"):
+    for name in ("speed_1.45_SOL0.8", "speed_1.45_GAS0.6", "speed_1.45_GAS0.6_SOL0.6"):
         assert by_name[name].optimizer.start == str((candidates / f"W13_{name}.h5").resolve())
     assert by_name["speed_1.45_GAS0.3_SOL0.3"].optimizer.start == str(
         (candidates / "W13b_speed_1.45_GAS0.3_SOL0.3.h5").resolve()
     )
-    # GAS 0.8 from the GAS 0.6 walk (run W13e)
-    gas06 = reference_file("solutions", "speed_1.45_GAS0.6.h5").resolve()
-    assert by_name["speed_1.45_GAS0.8"].optimizer.start == str(gas06)
+    # SOL 0.6 and GAS 0.8 in one stage from the 1.45 m/s walk: exactly what `gaitsim simulate --weak`
+    # runs on defaults (runs D06, W14)
+    from gaitsim.optimize.defaults import default_scenario
+
+    walk = reference_file("solutions", "speed_1.45.h5").resolve()
+    for name in ("speed_1.45_SOL0.6", "speed_1.45_GAS0.8"):
+        planned = by_name[name].to_dict()
+        default = default_scenario(weakness=by_name[name].model.weakness).to_dict()
+        assert Path(planned["optimizer"].pop("start")).resolve() == walk
+        assert reference_file(*default["optimizer"].pop("start").split("/")[1:]).resolve() == walk
+        assert planned == default, name
     # the later stages' robust recipe, and the speed term doubled where the first stage was slow
     assert {(s.optimizer.evaluations, s.optimizer.selection_trials) for s in by_name.values()} == {
         (6, 16),

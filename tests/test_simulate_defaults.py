@@ -31,15 +31,21 @@ def test_a_weakness_continues_from_the_shipped_walk_at_1_45():
 
 def test_a_weakness_runs_the_measured_one_stage_recipe():
     """``simulate --weak SOL=0.6`` on defaults is run D06's scenario (1.432 m/s, 100/100/100 % robust in one
-    stage; walk_target.toml as it is ended 0.062 m/s slow): the same scenario, started from the same bytes."""
+    stage; walk_target.toml as it is ended 0.062 m/s slow), started from the same bytes — and the shipped
+    SOL 0.6 walk is D06's (session 20, run D07 reproduced it with the default command on 2 workers)."""
+    import numpy as np
+
     d06 = read_results(reference_file("candidates", "D06_speed_1.45_SOL0.6.h5"))
+    shipped = read_results(reference_file("solutions", "speed_1.45_SOL0.6.h5"))
     s = default_scenario(weakness={"soleus_r": 0.6, "soleus_l": 0.6})
     measured, default = d06.scenario.to_dict(), s.to_dict()
     assert measured["optimizer"].pop("start") == "reference_data/candidates/LS1.h5"
     start = default["optimizer"].pop("start")
     assert measured == default
-    shipped = reference_file(*start.split("/")[1:]).read_bytes()
-    assert hashlib.sha256(shipped).hexdigest() == d06.provenance["seeded_from_sha256"]
+    assert shipped.scenario.to_dict() == s.to_dict()
+    assert np.array_equal(shipped.params, d06.params) and np.array_equal(shipped.init_state, d06.init_state)
+    seed = reference_file(*start.split("/")[1:]).read_bytes()
+    assert hashlib.sha256(seed).hexdigest() == d06.provenance["seeded_from_sha256"]
     plain = default_scenario(target_speed=1.45)  # a speed alone keeps walk_target.toml's recipe
     assert plain.objective.w_speed == 500.0 and plain.optimizer.evaluations == 4
 
