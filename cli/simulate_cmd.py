@@ -26,6 +26,7 @@ from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
 from gaitsim.optimize.defaults import condition_name, default_scenario
 from gaitsim.optimize.executors import make_executor
 from gaitsim.optimize.job import optimize_to_results
+from gaitsim.optimize.sweep import achieved_speed
 from gaitsim.results import write_results
 from gaitsim.scenario import Scenario, load_scenario
 from gaitsim.simulation.replay import replay, solution_summary
@@ -236,13 +237,34 @@ def simulate(
     summary = solution_summary(res)
     summary["output"] = str(output)
     summary["wall_seconds"] = round(time.perf_counter() - t0, 2)
+    off_target = _off_target(res, output)
+    if off_target is not None:
+        summary["final_speed_m_s"] = round(off_target[0], 4)
+        summary["on_target"] = off_target[1] is None
     if json_out:
         typer.echo(json.dumps(summary, indent=2))
     elif not quiet:
         _print_outcome(console, res, output)
+    if off_target is not None and off_target[1] is not None:
+        typer.echo(f"gaitsim: warning: {output}: {off_target[1]}", err=True)
     if res.fell:  # not a solution: say so, keep the file for inspection, fail the command
         typer.echo(f"gaitsim: no walk found: {no_walk_statement(scenario, res)} ({output})", err=True)
         raise typer.Exit(EXIT_NO_WALK)
+
+
+def _off_target(res, output: Path) -> tuple[float, str | None] | None:
+    """(final speed m/s, what is wrong or None) of a target-speed walk; None for a fall or free speed. A
+    walk whose last 10 s miss the target band is a result, not the one asked for: the user is told."""
+    if res.fell or res.free_speed:
+        return None
+    final = achieved_speed(res, output)
+    gap = abs(final - res.target_speed)
+    if gap <= TARGET_SPEED_BAND:
+        return final, None
+    return final, (
+        f"its last 10 s walk {final:.3f} m/s, {gap:.3f} m/s from the {res.target_speed:g} m/s target "
+        f"(band +-{TARGET_SPEED_BAND:g}); another stage from it may reach it (--init {output})"
+    )
 
 
 def no_walk_statement(scenario: Scenario, res) -> str:

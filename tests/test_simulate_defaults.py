@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import hashlib
+import json
 
+import pytest
 from typer.testing import CliRunner
 
 from gaitsim.optimize.defaults import condition_name, default_scenario, nearest_walk, shipped_speed_walks
@@ -111,6 +113,25 @@ def test_simulate_weak_on_defaults_is_seeded_from_the_shipped_walk(tmp_path):
     assert res.provenance["seeded_from"] == "reference_data/solutions/speed_1.45.h5"
     assert res.provenance["seeded_from_sha256"] == hashlib.sha256(seed.read_bytes()).hexdigest()
     assert 'name = "speed_1.45_SOL0.6"' in res.scenario_toml
+
+
+def test_a_walk_off_its_target_speed_is_flagged(tmp_path):
+    """A 3 m/s target from the nearest shipped walk (1.80 m/s): a walk, not the one asked for — said on stderr
+    and in --json, with the final speed recomputed here from the file's own pelvis track."""
+    from gaitsim.model.names import COORDINATES
+    from gaitsim.walking import final_speed
+
+    out = tmp_path / "fast.h5"
+    r = runner.invoke(app, ["simulate", "--speed", "3.0", *TINY, "--json", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert f"gaitsim: warning: {out}: its last 10 s walk" in r.stderr and "from the 3 m/s target" in r.stderr
+    summary = json.loads(r.stdout)
+    res = read_results(out)
+    tr = res.trajectory
+    assert summary["on_target"] is False
+    expected = final_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], res.duration)
+    assert summary["final_speed_m_s"] == pytest.approx(expected, abs=1e-4)
+    assert abs(expected - 3.0) > 0.05
 
 
 def test_a_condition_without_a_walk_says_so_and_fails(tmp_path):
