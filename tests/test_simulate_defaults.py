@@ -156,7 +156,11 @@ def test_the_target_scenario_s_bounds_contain_its_start():
         s = default_scenario(target_speed=speed)
         start = read_results(path)
         assert SearchSpace.for_scenario(s).contains(start.params, start.init_state), path.name
-        if start.scenario.controller == family.controller:  # the family's own walks keep all its bounds
+        found_in_family = start.scenario.controller == family.controller and (
+            start.scenario.optimizer.lower,
+            start.scenario.optimizer.upper,
+        ) == (family.optimizer.lower, family.optimizer.upper)
+        if found_in_family:  # walks found under the family's bounds keep them all (1.62: found with wider)
             assert (s.optimizer.lower, s.optimizer.upper) == (family.optimizer.lower, family.optimizer.upper)
 
 
