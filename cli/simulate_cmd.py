@@ -26,11 +26,10 @@ from gaitsim.optimize.cmaes import GenerationSummary, Optimizer
 from gaitsim.optimize.defaults import condition_name, default_scenario
 from gaitsim.optimize.executors import make_executor
 from gaitsim.optimize.job import optimize_to_results
-from gaitsim.optimize.sweep import achieved_speed
 from gaitsim.results import write_results
 from gaitsim.scenario import Scenario, load_scenario
-from gaitsim.simulation.replay import replay, solution_summary
-from gaitsim.walking import TARGET_SPEED_BAND
+from gaitsim.simulation.replay import achieved_speed, replay, solution_summary
+from gaitsim.walking import TARGET_SPEED_BAND, on_target
 from gaitsim_cli.options import (
     HorizonOption,
     JsonOption,
@@ -258,11 +257,11 @@ def _off_target(res, output: Path) -> tuple[float, str | None] | None:
     if res.fell or res.free_speed:
         return None
     final = achieved_speed(res, output)
-    gap = abs(final - res.target_speed)
-    if gap <= TARGET_SPEED_BAND:
+    target = res.target_speed
+    if on_target(final, target):
         return final, None
     return final, (
-        f"its last 10 s walk {final:.3f} m/s, {gap:.3f} m/s from the {res.target_speed:g} m/s target "
+        f"its last 10 s walk {final:.3f} m/s, {abs(final - target):.3f} m/s from the {target:g} m/s target "
         f"(band +-{TARGET_SPEED_BAND:g}); another stage from it may reach it (--init {output})"
     )
 

@@ -38,6 +38,12 @@ def window_speed(time: np.ndarray, x: np.ndarray, *, start: float | None = None)
 TARGET_SPEED_BAND = 0.05
 
 
+def on_target(speed: float, target: float, band: float = TARGET_SPEED_BAND) -> bool:
+    """Whether a final speed (m/s) lies within ``band`` of its ``target``; a NaN speed (no window, a fall
+    judged as one) never does."""
+    return abs(speed - target) <= band
+
+
 def final_speed(time: np.ndarray, x: np.ndarray, end: float, window: float = 10.0) -> float:
     """The speed a simulated walk settles at (m/s): mean forward speed over the last ``window`` s before
     ``end`` (its simulated duration, s), the start being a transient; what a target speed is judged by.

@@ -23,13 +23,12 @@ import numpy as np
 
 from gaitsim.analysis.human_likeness import HumanLikeness, assess_human_likeness
 from gaitsim.analysis.sources import results_cycles
-from gaitsim.model.names import COORDINATES
 from gaitsim.optimize.cmaes import read_checkpoint
 from gaitsim.results import Results
 from gaitsim.scenario import Scenario, is_free_speed, scenario_from_toml
-from gaitsim.simulation.replay import outcome_to_results
+from gaitsim.simulation.replay import outcome_to_results, recorded_final_speed
 from gaitsim.simulation.rollout import run_episode
-from gaitsim.walking import TARGET_SPEED_BAND, final_speed
+from gaitsim.walking import on_target
 
 
 @dataclass(frozen=True)
@@ -89,11 +88,7 @@ def measure_candidate(job: tuple[Scenario, Candidate, float]) -> CandidateQualit
     quality = assess_human_likeness(cycles) if cycles is not None else None
     speed = quality.speed if quality is not None else float("nan")
     target = scenario.task.target_speed
-    off_target = False
-    if not is_free_speed(target):
-        tr = res.trajectory
-        final = final_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], res.duration)
-        off_target = not abs(final - target) <= TARGET_SPEED_BAND  # NaN (no window) is off
+    off_target = not is_free_speed(target) and not on_target(recorded_final_speed(res), target)
     return CandidateQuality(
         candidate, bool(res.fell), float(res.duration), float(speed), quality, off_target=off_target
     )

@@ -19,12 +19,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gaitsim.errors import ConfigError
-from gaitsim.model import COORDINATES
 from gaitsim.optimize.job import run_or_reuse
 from gaitsim.results import Results
 from gaitsim.scenario import Scenario
-from gaitsim.simulation.replay import replay
-from gaitsim.walking import TARGET_SPEED_BAND, final_speed
+from gaitsim.simulation.replay import achieved_speed
+from gaitsim.walking import TARGET_SPEED_BAND, on_target
 
 
 @dataclass(frozen=True)
@@ -73,19 +72,6 @@ def stage_path(output: Path, stage: int) -> Path:
     return output if stage == 1 else output.with_name(f"{output.stem}_stage{stage}{output.suffix}")
 
 
-def achieved_speed(res: Results, path: Path | None = None) -> float:
-    """Mean forward pelvis speed over the last 10 s of a walk (m/s); NaN for a fall. A parameters-only
-    file (a shipped walk reused as a stage) is replayed from ``path`` to be measured."""
-    if res.fell:
-        return float("nan")
-    if res.trajectory is None:
-        if path is None:
-            return float("nan")
-        res = replay(path)
-    tr = res.trajectory
-    return final_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], res.duration)
-
-
 def run_sweep(
     base: Scenario,
     steps: Sequence[SweepStep],
@@ -114,7 +100,7 @@ def run_sweep(
             res = run_or_reuse(scenario, out, executor=executor, **progress)
             start = out
             speed = achieved_speed(res, out)
-            if res.fell or abs(speed - step.speed) <= tolerance:
+            if res.fell or on_target(speed, step.speed, tolerance):
                 break
         last_stage[step.output] = out
         done.append(SweepOutcome(step, out, res, stage, speed))

@@ -15,9 +15,11 @@ import numpy as np
 
 from gaitsim.contact import contact_events
 from gaitsim.errors import ConfigError, InputFileError
+from gaitsim.model.names import COORDINATES
 from gaitsim.results import Results, read_results, write_results
 from gaitsim.scenario import Scenario, scenario_from_toml
 from gaitsim.simulation.rollout import EpisodeOutcome, model_for, run_episode
+from gaitsim.walking import final_speed
 
 
 def outcome_to_results(
@@ -106,6 +108,24 @@ def replay(
     outcome = run_episode(scenario, src.params, src.init_state, record=True)
     provenance = {"kind": "replay", "solution": str(solution), "solution_provenance": src.provenance}
     return outcome_to_results(scenario, src.params, src.init_state, outcome, provenance=provenance)
+
+
+def recorded_final_speed(res: Results) -> float:
+    """:func:`gaitsim.walking.final_speed` of a recorded walk (fallen or not): its last 10 s, m/s."""
+    tr = res.trajectory
+    return final_speed(tr.time, tr.qpos[:, COORDINATES.index("pelvis_tx")], res.duration)
+
+
+def achieved_speed(res: Results, path: Path | None = None) -> float:
+    """Mean forward pelvis speed over the last 10 s of a walk (m/s); NaN for a fall. A parameters-only
+    file (a shipped walk reused as a stage) is replayed from ``path`` to be measured."""
+    if res.fell:
+        return float("nan")
+    if res.trajectory is None:
+        if path is None:
+            return float("nan")
+        res = replay(path)
+    return recorded_final_speed(res)
 
 
 def replay_file(solution: str | Path, out: str | Path, *, duration: float | None = None) -> Path:
