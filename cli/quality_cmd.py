@@ -33,12 +33,12 @@ def quality_cmd(
 ) -> None:
     """Speed, cadence, stance knee, heel strike, hip range, vGRF shape, push-off timing, R/RMSE vs normal."""
     with tempfile.TemporaryDirectory() as tmp:
-        source = results
-        if read_results(results).trajectory is None:
+        source, walk = results, read_results(results)
+        if walk.trajectory is None:
             source = replay_file(results, Path(tmp) / "replay.h5", duration=duration)
+            walk = read_results(source)
         cycles = load_cycles(source)
         h = assess_human_likeness(cycles)
-        walk = read_results(source)
         pushes = walk_push_off(walk, cycles) if walk.scenario is not None else {}
     normal = normal_push_off(h.normative_class)
     if json_out:

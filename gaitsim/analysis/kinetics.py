@@ -48,12 +48,15 @@ def joint_kinetics(res: Results) -> JointKinetics:
         raise ValueError("joint kinetics need a replayed walk with its scenario")
     gm = model_for(res.scenario)
     model, data = gm.model, mujoco.MjData(gm.model)
-    coords = [f"{stem}_{side}" for side in ("r", "l") for stem, _ in JOINT_SIGNS.values()]
+    # (key "<joint>_<side>", OpenSim coordinate, clinical sign) of every sagittal leg joint
+    joints = [
+        (f"{j}_{s}", f"{stem}_{s}", sign) for s in ("r", "l") for j, (stem, sign) in JOINT_SIGNS.items()
+    ]
     qa = np.array([gm.qpos_adr[c] for c in COORDINATES])
     va = np.array([gm.qvel_adr[c] for c in COORDINATES])
-    dof = np.array([gm.qvel_adr[c] for c in coords])
+    dof = np.array([gm.qvel_adr[c] for _, c, _ in joints])
     moment = np.empty((model.nu, model.nv))
-    muscle = np.empty((len(tr.time), len(coords)))
+    muscle = np.empty((len(tr.time), len(joints)))  # generalized forces, N·m
     passive = np.empty_like(muscle)
     for k in range(len(tr.time)):
         data.qpos[qa] = tr.qpos[k]
@@ -64,18 +67,13 @@ def joint_kinetics(res: Results) -> JointKinetics:
             moment, data.actuator_moment, data.moment_rownnz, data.moment_rowadr, data.moment_colind
         )
         # actuator_force is minus the recorded tension; qfrc = moment^T · actuator_force
-        muscle[k] = (moment[:, dof] * -tr.force[k][:, None]).sum(axis=0)
+        muscle[k] = -tr.force[k] @ moment[:, dof]
         passive[k] = data.qfrc_passive[dof]
-    qdot = tr.qvel[:, [COORDINATES.index(c) for c in coords]]
-    out_m, out_mm, out_p = {}, {}, {}
-    for j, c in enumerate(coords):
-        side = c[-1]
-        joint = next(name for name, (stem, _) in JOINT_SIGNS.items() if c == f"{stem}_{side}")
-        sign = JOINT_SIGNS[joint][1]
-        key = f"{joint}_{side}"
-        out_mm[key] = sign * muscle[:, j] / gm.body_mass
-        out_m[key] = sign * (muscle[:, j] + passive[:, j]) / gm.body_mass
-        out_p[key] = (muscle[:, j] + passive[:, j]) * qdot[:, j] / gm.body_mass
+    qdot = tr.qvel[:, [COORDINATES.index(c) for _, c, _ in joints]]
+    net = (muscle + passive) / gm.body_mass
+    out_m = {key: sign * net[:, j] for j, (key, _, sign) in enumerate(joints)}
+    out_mm = {key: sign * muscle[:, j] / gm.body_mass for j, (key, _, sign) in enumerate(joints)}
+    out_p = {key: net[:, j] * qdot[:, j] for j, (key, _, _) in enumerate(joints)}
     return JointKinetics(time=tr.time.copy(), moment=out_m, muscle_moment=out_mm, power=out_p)
 
 

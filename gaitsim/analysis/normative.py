@@ -75,11 +75,9 @@ def normative_cycles(name: str, leg_length: float | None = None) -> GaitCycles:
     tables: dict[str, dict[str, np.ndarray]] = {"angle": {}, "grf": {}, "excitation": {}}
     sds: dict[str, dict[str, np.ndarray]] = {"angle": {}, "grf": {}, "excitation": {}}
     for (quantity, key), group in frame.groupby(["quantity", "key"]):
-        group = group.sort_values("pct_cycle")
-        pct = group["pct_cycle"].to_numpy(float)
-        where = PCT * foot_off / 100.0 if quantity == "grf" else PCT
-        tables[quantity][key] = np.interp(where, pct, group["mean"].to_numpy(float))[None, :]
-        sds[quantity][key] = np.interp(where, pct, group["sd"].to_numpy(float))
+        mean, sd = _resampled(group, PCT * foot_off / 100.0 if quantity == "grf" else PCT)
+        tables[quantity][key] = mean[None, :]
+        sds[quantity][key] = sd
     length = leg_length or class_table()["default_leg_length_m"]
     speed = info["dimensionless_speed"] * math.sqrt(G * length)
     cadence = 60.0 * info["dimensionless_cadence"] * math.sqrt(G / length)
@@ -128,15 +126,19 @@ def normative_kinetics(name: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     (W/kg, generation +) of one class: ``(mean, sd)`` over 0..100 % of the gait cycle (101 points)."""
     frame = _curves()
     frame = frame[(frame["speed_class"] == canonical_class(name)) & frame["quantity"].isin(KINETICS)]
-    out = {}
-    for (quantity, key), group in frame.groupby(["quantity", "key"]):
-        group = group.sort_values("pct_cycle")
-        pct = group["pct_cycle"].to_numpy(float)
-        out[f"{key}_{quantity}"] = (
-            np.interp(PCT, pct, group["mean"].to_numpy(float)),
-            np.interp(PCT, pct, group["sd"].to_numpy(float)),
-        )
-    return out
+    return {
+        f"{key}_{quantity}": _resampled(group, PCT)
+        for (quantity, key), group in frame.groupby(["quantity", "key"])
+    }
+
+
+def _resampled(group, where: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One curve's published (mean, sd), sampled every 2 % of the cycle, interpolated at ``where`` (%)."""
+    group = group.sort_values("pct_cycle")
+    pct = group["pct_cycle"].to_numpy(float)
+    return np.interp(where, pct, group["mean"].to_numpy(float)), np.interp(
+        where, pct, group["sd"].to_numpy(float)
+    )
 
 
 def emg_on_off() -> dict[str, list[tuple[float, float]]]:
