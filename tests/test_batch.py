@@ -132,19 +132,43 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
     assert all(k.ta_stance and k.gas_preswing and k.late_stance for k in controllers)
 
 
+def test_the_shipped_speed_sweep_plans_each_speed_from_its_neighbour_s_chain(tmp_path):
+    plan = plan_batch(load_batch(reference_file("batches", "speed_sweep.toml")), tmp_path)
+    by_name = {c.name: c.scenario for c in plan}
+    assert list(by_name) == ["speed_1.27", "speed_1.10", "speed_1.62"]
+    assert {n: s.task.target_speed for n, s in by_name.items()} == {
+        "speed_1.27": 1.27,
+        "speed_1.10": 1.1,
+        "speed_1.62": 1.62,
+    }
+    starts = {n: Path(s.optimizer.start).name for n, s in by_name.items()}
+    assert starts == {
+        "speed_1.27": "speed_1.45.h5",
+        "speed_1.10": "S19_speed_1.10.h5",
+        "speed_1.62": "U22.h5",
+    }
+    # the 1.62 stage's harder recipe touches only its own condition, and keeps the family's other bounds
+    fast, slow = by_name["speed_1.62"].optimizer, by_name["speed_1.27"].optimizer
+    assert (fast.selection_trials, slow.selection_trials) == (16, 8)
+    assert fast.lower["SOL_1_FG"] == 0.2 and slow.lower["SOL_1_FG"] == 0.59
+    assert fast.lower["knee_tgt"] == slow.lower["knee_tgt"] == 0.45
+    assert fast.upper["theta_tgt"] == 1.6 and slow.upper["theta_tgt"] == 1.2
+
+
 def _same_solution(a: Path, b: Path) -> bool:
     ra, rb = read_results(a), read_results(b)
     return np.array_equal(ra.params, rb.params) and np.array_equal(ra.init_state, rb.init_state)
 
 
-def test_each_shipped_weakness_file_is_what_the_batch_plans_for_it(tmp_path):
-    """The batch file records how every shipped condition ran: the same scenario, and a start holding the
-    same solution (a shipped file names its start relative to the repository, the plan absolutely)."""
+@pytest.mark.parametrize("batch", ["weakness_set.toml", "speed_sweep.toml"])
+def test_each_shipped_file_is_what_its_batch_plans_for_it(tmp_path, batch):
+    """A shipped batch file records how every shipped condition ran: the same scenario, and a start holding
+    the same solution (a shipped file names its start relative to the repository, the plan absolutely)."""
     from gaitsim.model.weakness import resolve_weakness
     from gaitsim.optimize.defaults import resolve_start
     from gaitsim.scenario import load_scenario
 
-    for c in plan_batch(load_batch(reference_file("batches", "weakness_set.toml")), tmp_path):
+    for c in plan_batch(load_batch(reference_file("batches", batch)), tmp_path):
         planned = c.scenario.to_dict()
         shipped = load_scenario(reference_file("solutions", f"{c.name}.toml")).to_dict()
         assert resolve_weakness(planned["model"].pop("weakness")) == resolve_weakness(
