@@ -14,7 +14,7 @@ from rich.table import Table
 
 from gaitsim.analysis import load_cycles
 from gaitsim.analysis.candidates import checkpoint_candidates, rank_candidates, replay_candidate
-from gaitsim.analysis.human_likeness import assess_human_likeness
+from gaitsim.analysis.human_likeness import OFFSET_CURVES, assess_human_likeness
 from gaitsim.analysis.kinetics import normal_push_off, walk_push_off
 from gaitsim.errors import InputFileError
 from gaitsim.optimize.executors import make_executor
@@ -61,14 +61,15 @@ def quality_cmd(
                 f"{q.heel_first_pct:.0f} %",
                 f"{q.vgrf_peak1:.2f}/{q.vgrf_dip:.2f}/{q.vgrf_peak2:.2f}",
             )
-        offsets = Table(title="offset from normal: mean of walk minus norm (deg; flexion, dorsiflexion +)")
-        for col in ("side", "part of the cycle", "hip", "knee", "ankle"):
+        offsets = Table(
+            title="offset from normal: mean of walk minus norm (deg; flexion, dorsiflexion, anterior tilt +;"
+            " hip = thigh in the lab + pelvis)"
+        )
+        for col in ("side", "part of the cycle", "hip", "knee", "ankle", "pelvis", "thigh"):
             offsets.add_column(col)
         for side, q in h.sides.items():
             for part, values in (("whole", q.offset), ("stance", q.offset_stance), ("swing", q.offset_swing)):
-                offsets.add_row(
-                    side, part, *(f"{values.get(k, float('nan')):+.1f}" for k in ("hip", "knee", "ankle"))
-                )
+                offsets.add_row(side, part, *(f"{values.get(k, float('nan')):+.1f}" for k in OFFSET_CURVES))
         kinetics = Table(title="push-off: ankle plantarflexor moment and power on the mean cycle")
         for col in ("", "moment peak (N·m/kg)", "at (% cycle)", "power peak (W/kg)", "at (% cycle)"):
             kinetics.add_column(col)

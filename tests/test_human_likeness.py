@@ -108,3 +108,28 @@ def test_the_offset_is_split_where_it_is(tmp_path, synthetic):
         for joint in ("hip", "knee", "ankle"):
             whole = (60 * part.offset_stance[joint] + 41 * part.offset_swing[joint]) / 101
             assert whole == pytest.approx(part.offset[joint], abs=1e-9)
+
+
+def test_a_pelvis_tilted_forward_is_a_pelvis_offset_not_a_hip_one(tmp_path, synthetic):
+    """The whole body pitched 4 deg forward about the pelvis (OpenSim pelvis_tilt −4 deg, every joint
+    coordinate unchanged) tilts the pelvis 4 deg anteriorly and the thighs with it: the hip angle (thigh
+    relative to the pelvis) keeps its offset, the thigh in the lab (hip − anterior tilt) loses 4 deg."""
+    import numpy as np
+
+    from gaitsim.model import COORDINATES
+    from gaitsim.results import write_results
+
+    _, base = synthetic
+    res = sw.results()
+    res.trajectory.qpos[:, COORDINATES.index("pelvis_tilt")] -= np.radians(4.0)
+    h = assess_human_likeness(load_cycles(write_results(tmp_path / "pitched.h5", res)))
+    for side in ("r", "l"):
+        b, q = base.sides[side], h.sides[side]
+        for part in ("offset", "offset_stance", "offset_swing"):
+            was, now = getattr(b, part), getattr(q, part)
+            assert now["pelvis_tilt"] - was["pelvis_tilt"] == pytest.approx(4.0, abs=1e-9)
+            assert now["thigh"] - was["thigh"] == pytest.approx(-4.0, abs=1e-9)
+            for joint in ("hip", "knee", "ankle"):
+                assert now[joint] == pytest.approx(was[joint], abs=1e-9)
+        # the thigh's offset is the hip's minus the pelvis's, as the angles are
+        assert q.offset["thigh"] == pytest.approx(q.offset["hip"] - q.offset["pelvis_tilt"], abs=1e-12)

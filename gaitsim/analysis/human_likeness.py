@@ -6,7 +6,10 @@ results file), compared with Schwartz et al. 2008 at the walk's own speed class:
 * hip/knee/ankle sagittal angles: Pearson R and RMSE (deg) of the mean cycle against the normative mean,
   and the RMSE's offset (mean difference: a crouched walk's RMSE is mostly offset, its shape may be right),
   also split at the walk's mean toe off into a stance and a swing offset (where the offset is decides what
-  to change: a swing ankle held dorsiflexed is TA's swing servo, a stance one the calf);
+  to change: a swing ankle held dorsiflexed is TA's swing servo, a stance one the calf); the same offsets
+  of the pelvis tilt (anterior +) and of the thigh in the lab (hip flexion minus anterior pelvic tilt), since
+  the hip angle is the thigh relative to the pelvis: a hip offset with no thigh offset is the pelvis's
+  posture (the model's pelvis and trunk are one body), not the leg's motion;
 * stance knee: the least knee flexion from 10 % of the cycle to toe off (deg, + flexion; < 0 hyperextended);
 * foot strike: heel-first when the ankle at 0 % is at least ``heel_first_ankle`` deg (dorsiflexion +);
 * speed (m/s; below 0.5 m/s it is standing or stepping in place), cadence (steps/min) and hip range of motion
@@ -53,7 +56,8 @@ class SideQuality:
     cycles: int
     r: dict[str, float] = field(default_factory=dict)
     rmse: dict[str, float] = field(default_factory=dict)
-    #: deg, mean of the walk's curve minus the normative one (flexion / dorsiflexion +): the posture part
+    #: deg, mean of the walk's curve minus the normative one (flexion / dorsiflexion / anterior tilt +): the
+    #: posture part; keys hip, knee, ankle, pelvis_tilt and thigh (hip − pelvis_tilt, the thigh in the lab)
     offset: dict[str, float] = field(default_factory=dict)
     #: deg, the same over stance (0 % to the mean toe off) and over swing (the mean toe off to 100 %)
     offset_stance: dict[str, float] = field(default_factory=dict)
@@ -92,19 +96,29 @@ class HumanLikeness:
         }
 
 
-def _phase_offsets(s: SideCycles, norm: SideCycles, toe_off_pct: float) -> tuple[dict, dict]:
-    """(stance, swing) offsets of each joint angle: mean of the walk's curve minus the normative one over
+OFFSET_CURVES = ("hip", "knee", "ankle", "pelvis_tilt", "thigh")  #: the angles whose offsets are reported
+
+
+def _offset_curves(s: SideCycles, norm: SideCycles) -> dict[str, np.ndarray]:
+    """Each angle's mean curve minus the normative one (deg, 101 points), the thigh's from hip and pelvis."""
+    diff = {
+        k: s.curve("angle", k)[0] - norm.curve("angle", k)[0]
+        for k in ("hip", "knee", "ankle", "pelvis_tilt")
+        if s.has("angle", k) and norm.has("angle", k)
+    }
+    if "hip" in diff and "pelvis_tilt" in diff:
+        diff["thigh"] = diff["hip"] - diff["pelvis_tilt"]
+    return diff
+
+
+def _phase_offsets(diff: dict[str, np.ndarray], toe_off_pct: float) -> tuple[dict, dict]:
+    """(stance, swing) offsets of each curve: mean of the walk's curve minus the normative one over
     0 % .. toe off and toe off .. 100 % (the 101-point cycle split at the nearest point)."""
     split = int(round(toe_off_pct))
-    stance: dict[str, float] = {}
-    swing: dict[str, float] = {}
     if not 0 < split < 100:
-        return stance, swing
-    for k in ("hip", "knee", "ankle"):
-        if not (s.has("angle", k) and norm.has("angle", k)):
-            continue
-        d = s.curve("angle", k)[0] - norm.curve("angle", k)[0]
-        stance[k], swing[k] = float(np.mean(d[:split])), float(np.mean(d[split:]))
+        return {}, {}
+    stance = {k: float(np.mean(d[:split])) for k, d in diff.items()}
+    swing = {k: float(np.mean(d[split:])) for k, d in diff.items()}
     return stance, swing
 
 
@@ -117,12 +131,13 @@ def _side_quality(
         return q
     q.r = {k: float(comparison_side[k].r) for k in ("hip", "knee", "ankle") if k in comparison_side}
     q.rmse = {k: float(comparison_side[k].rmse) for k in ("hip", "knee", "ankle") if k in comparison_side}
-    q.offset = {k: float(comparison_side[k].offset) for k in ("hip", "knee", "ankle") if k in comparison_side}
+    diff = _offset_curves(s, norm.side(side))
+    q.offset = {k: float(np.mean(d)) for k, d in diff.items()}
     q.cadence = float(s.spatiotemporal.get("cadence", np.nan))
     knee, ankle, hip = s.angles["knee"], s.angles["ankle"], s.angles["hip"]
     toe_off = np.asarray(s.toe_off_pct, dtype=float)
     q.toe_off_pct = float(np.nanmean(toe_off))
-    q.offset_stance, q.offset_swing = _phase_offsets(s, norm.side(side), q.toe_off_pct)
+    q.offset_stance, q.offset_swing = _phase_offsets(diff, q.toe_off_pct)
     stance_min = [
         float(np.min(row[10 : int(t)]))
         for row, t in zip(knee, toe_off, strict=True)
