@@ -121,7 +121,11 @@ class ObjectiveConfig:
     w_grf: float = 10.0  #: per BW^2 of vertical GRF above grf_limit, time mean over both feet
     heel_limit: float = -5.0  #: deg ankle dorsiflexion at foot strike below which a landing is toe-first
     w_heel: float = 0.0  #: per deg^2 of plantarflexion beyond heel_limit at a foot strike, mean per strike
-    w_pelvis: float = 0.0  #: per rad^2 of pelvis tilt, time mean (trunk steadiness)
+    w_pelvis: float = 0.0  #: per rad^2 of pelvis tilt away from pelvis_target, time mean (trunk posture)
+    #: deg, the trunk/pelvis forward pitch (model frame, = −OpenSim pelvis_tilt) the pelvis term measures
+    #: from: 0 = level; adults' clinical 11.6° anterior tilt (Schwartz 2008) is 8.4° in this frame
+    #: (gaitsim.pelvis_frame), the one-body pelvis/trunk's posture in which the hip angles read as adults'
+    pelvis_target: float = 0.0
     #: steps/min: footsteps (strike to strike, either foot) outside this window are charged
     cadence_min: float = 100.0
     cadence_max: float = 125.0

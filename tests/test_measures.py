@@ -334,3 +334,22 @@ def test_a_swing_foots_scuff_is_not_a_stance():
     assert len(taps) >= 2
     assert out.terms["scuff"] == pytest.approx(len(taps) / 3.0, rel=1e-12)
     assert out.n_steps == sum(1 for s in stances for k, _ in s if k is not None) - 1
+
+
+def test_the_pelvis_term_measures_from_its_target_tilt(walk):
+    """pelvis_target moves the zero of the pelvis term to that forward pitch (deg), recomputed from the
+    recorded pelvis_tilt (forward pitch = −pelvis_tilt); the other terms do not see it."""
+    scenario, base = walk
+    target = 8.4  # deg: adults' clinical 11.6 deg anterior tilt in the model's frame
+    tilted = scenario.replace(objective={"pelvis_target": target})
+    src = read_results(reference_file("solutions", "free_speed_paper.h5"))
+    out = run_episode(tilted, src.params, src.init_state, record=True)
+    tr = out.trajectory
+    dt = tr.time[1] - tr.time[0]
+    pitch = -tr.qpos[1:, COORDINATES.index("pelvis_tilt")]
+    expected = float(np.sum((pitch - np.radians(target)) ** 2) * dt) / HORIZON
+    assert out.terms["pelvis"] == pytest.approx(expected, rel=1e-9)
+    assert out.terms["pelvis"] > 10 * base.terms["pelvis"]  # this walk is nearly level
+    assert {k: v for k, v in out.terms.items() if k != "pelvis"} == {
+        k: v for k, v in base.terms.items() if k != "pelvis"
+    }

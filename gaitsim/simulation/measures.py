@@ -17,7 +17,9 @@
 * ``grf``: time mean over both feet of the squared vertical GRF above ``grf_limit`` (BW²);
 * ``heel``: mean over foot strikes of the squared ankle plantarflexion beyond ``heel_limit`` (deg²): a
   toe-first landing is charged;
-* ``pelvis``: time mean of the squared pelvis tilt (rad²);
+* ``pelvis``: time mean of the squared pelvis tilt away from ``pelvis_target`` (rad²; the trunk's forward
+  pitch, = −OpenSim ``pelvis_tilt``: the model's pelvis and trunk are one body, so its hip angles read as
+  adults' only with the pelvis tilted as theirs);
 * ``cadence``: time-weighted mean over footsteps between two foot strikes (either foot) of
   ``min(1, (e / CADENCE_SCALE)²)``, ``e`` the footstep's cadence (60 / its duration, steps/min) outside
   ``[cadence_min, cadence_max]``: the human-like-walk issue's 100–125 steps/min, which the effort measure
@@ -106,6 +108,7 @@ class GaitMeasures:
         self.dt = float(dt)
         self.horizon = float(horizon)
         self.body_mass = float(gait_model.body_mass)
+        self._pelvis_target = math.radians(cfg.pelvis_target)  # rad, forward pitch (obs.theta's frame)
         self.energetics = MuscleEnergetics(gait_model.muscles)
         self.step_times: list[float] = []
 
@@ -166,7 +169,8 @@ class GaitMeasures:
                 self._settle(leg, events)
             if not contact.engaged:
                 samples.clear()  # swing, or a tap just settled: nothing here can become a stance
-        self._pelvis += obs.theta * obs.theta * dt
+        tilt = obs.theta - self._pelvis_target
+        self._pelvis += tilt * tilt * dt
 
     def _settle(self, leg: int, events: list[tuple[str, float]]) -> None:
         """Account a foot's settled events with the samples at the times they happened."""
