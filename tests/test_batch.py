@@ -135,17 +135,15 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
 def test_the_shipped_speed_sweep_plans_each_speed_from_its_neighbour_s_chain(tmp_path):
     plan = plan_batch(load_batch(reference_file("batches", "speed_sweep.toml")), tmp_path)
     by_name = {c.name: c.scenario for c in plan}
-    assert list(by_name) == ["speed_1.27", "speed_1.10", "speed_1.62"]
-    assert {n: s.task.target_speed for n, s in by_name.items()} == {
-        "speed_1.27": 1.27,
-        "speed_1.10": 1.1,
-        "speed_1.62": 1.62,
-    }
+    assert list(by_name) == ["speed_1.27", "speed_1.10", "speed_1.62", "speed_1.80", "speed_0.80"]
+    assert [s.task.target_speed for s in by_name.values()] == [1.27, 1.1, 1.62, 1.8, 0.8]
     starts = {n: Path(s.optimizer.start).name for n, s in by_name.items()}
     assert starts == {
         "speed_1.27": "speed_1.45.h5",
         "speed_1.10": "S19_speed_1.10.h5",
         "speed_1.62": "U22.h5",
+        "speed_1.80": "V2.h5",
+        "speed_0.80": "S080c.h5",
     }
     # the 1.62 stage's harder recipe touches only its own condition, and keeps the family's other bounds
     fast, slow = by_name["speed_1.62"].optimizer, by_name["speed_1.27"].optimizer
