@@ -50,6 +50,8 @@ class ControllerConfig:
     #: three more searched parameters, LS_ANGLE, SOL_0_LS, GAS_0_LS: SOL and GAS excitation added in late
     #: single stance (the stance leg behind the vertical by LS_ANGLE), SCONE's LateStance push-off phase
     late_stance: bool = False
+    #: one more searched parameter, TRUNK_LIM: the stance trunk servo's pitch error clipped to +-TRUNK_LIM
+    trunk_limit: bool = False
 
 
 @dataclass(frozen=True)

@@ -513,6 +513,31 @@ def test_late_stance_drives_the_calf_once_the_stance_leg_is_behind_the_vertical(
         ReflexController(gains, late_stance=True)
 
 
+# ------------------------------------------------------------------------------ trunk_limit option
+def test_trunk_limit_clips_the_stance_trunk_servo_s_pitch_error():
+    from gaitsim.control.parameters import TRUNK_LIMIT_PARAMS, controller_params
+
+    table = controller_params(late_stance=True, trunk_limit=True)
+    assert table.names[-1] == TRUNK_LIMIT_PARAMS.names[0] == "TRUNK_LIM" and len(table) == 41
+    gains = params(HFL_3_PG=1.0, HFL_3_DG=1.0, GLU_3_PG=1.0, HAM_3_GLU=0.5)  # 2 per rad; target 10 deg
+    lim5 = np.concatenate([gains, [0.5]])  # 5 deg
+    # leaning back 15.7 deg short of the target: the proportional part sees 5 deg, the rate part is whole
+    ctrl, u = run(lim5, obs(load=(1.0, 0.0), theta=-0.1, dtheta=-0.2), trunk_limit=True)
+    assert ctrl.physical("TRUNK_LIM") == pytest.approx(D(5))
+    assert excitation(u, "iliopsoas", R) == pytest.approx(0.01 + 2.0 * D(5) + 1.0 * 0.2)
+    # leaning forward 7.2 deg past it: GLU (and the hamstrings' copy of it) see 5 deg
+    _, u = run(lim5, obs(load=(1.0, 0.0), theta=0.3), trunk_limit=True)
+    assert excitation(u, "glut_max", R) == pytest.approx(0.01 + 2.0 * D(5))
+    assert excitation(u, "hamstrings", R) == pytest.approx(0.01 + 0.5 * 2.0 * D(5))
+    # an error inside the limit is the paper's law, bit for bit, and so is every error under a wide limit
+    for theta, lim in ((D(12), 0.5), (-0.1, 3.0), (0.3, 3.0)):
+        o = obs(load=(1.0, 0.0), theta=theta, dtheta=-0.2)
+        limited = run(np.concatenate([gains, [lim]]), o, trunk_limit=True)[1]
+        np.testing.assert_array_equal(limited, run(gains, o)[1])
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(gains, trunk_limit=True)
+
+
 # ------------------------------------------------------------------------------- ta_stance option
 def test_ta_stance_scales_the_tibialis_servo_in_stance_only():
     from gaitsim.control.parameters import TA_STANCE_PARAMS, controller_params

@@ -189,6 +189,22 @@ LATE_STANCE_PARAMS = ParamTable(
 )
 """Extra searched parameters of the ``late_stance`` controller option, appended after the others."""
 
+TRUNK_LIMIT_PARAMS = ParamTable(
+    [
+        _angle(
+            "TRUNK_LIM",
+            scale_deg=10.0,
+            offset_deg=0.0,
+            lower=0.2,
+            upper=3.0,
+            doc="Largest trunk-pitch error the stance hip's trunk servo (HFL_3, GLU_3) acts on (option "
+            "trunk_limit): a target the trunk never reaches otherwise keeps the stance iliopsoas on from "
+            "mid-stance into swing (docs/optimizer.md, session 21).",
+        )
+    ]
+)
+"""Extra searched parameter of the ``trunk_limit`` controller option, appended after the others."""
+
 #: the controller options that add searched parameters, in the order their parameters are appended
 CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "stance_bias": STANCE_BIAS_PARAMS,
@@ -196,6 +212,7 @@ CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "ta_late_swing": TA_LATE_SWING_PARAMS,
     "gas_preswing": GAS_PRESWING_PARAMS,
     "late_stance": LATE_STANCE_PARAMS,
+    "trunk_limit": TRUNK_LIMIT_PARAMS,
 }
 
 
@@ -228,9 +245,9 @@ def controller_table(options: object) -> ParamTable:
 
 def controller_params_of_size(n_values: int) -> ParamTable:
     """The controller table that has ``n_values`` parameters, where only one configuration has that
-    length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing`` or ``gas_preswing`` and 40 is
-    ``stance_bias``, ``late_stance`` or those three together, so such a vector needs its scenario to say
-    which: :func:`controller_params` of that scenario's options)."""
+    length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing``, ``gas_preswing`` or
+    ``trunk_limit`` and 40 is ``stance_bias``, ``late_stance`` or three of those together, so such a vector
+    needs its scenario to say which: :func:`controller_params` of that scenario's options)."""
     matches = [
         table
         for flags in itertools.product((False, True), repeat=len(CONTROLLER_OPTIONS))

@@ -101,6 +101,7 @@ class ReflexController:
         ta_late_swing: bool = False,
         gas_preswing: bool = False,
         late_stance: bool = False,
+        trunk_limit: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
         table = controller_params(
@@ -109,6 +110,7 @@ class ReflexController:
             ta_late_swing=ta_late_swing,
             gas_preswing=gas_preswing,
             late_stance=late_stance,
+            trunk_limit=trunk_limit,
         )
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
@@ -140,6 +142,9 @@ class ReflexController:
             self._gas_ls = self._physical[table.index("GAS_0_LS")]
         else:
             self._ls_angle, self._sol_ls, self._gas_ls = math.inf, 0.0, 0.0
+        #: rad, the largest trunk-pitch error the stance trunk servo sees (``trunk_limit`` option); clipping
+        #: to +-inf is exact, so without the option the law is unchanged bit for bit
+        self._trunk_lim = self._physical[table.index("TRUNK_LIM")] if trunk_limit else math.inf
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -284,7 +289,8 @@ class ReflexController:
         # ---- hip muscles: trunk balance in stance (M3), leg placement in swing (M6, M10), braking (M9)
         alpha_tgt = c0 - cv * sh[_VEL] - sh[_THETA]
         hip_tgt = alpha_tgt + 0.5 * knee_tgt
-        e_theta, dtheta = sh[_THETA] - theta_tgt, sh[_DTHETA]
+        lim = self._trunk_lim
+        e_theta, dtheta = min(max(sh[_THETA] - theta_tgt, -lim), lim), sh[_DTHETA]
         e_alpha, dalpha = sh[i + _ALPHA] - alpha_tgt, sh[i + _DALPHA]
         e_hip = sh[i + _PHI_HIP] - hip_tgt
         trunk_gate = sh[i + _LOAD] if stance else 0.0
