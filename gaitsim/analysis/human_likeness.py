@@ -99,26 +99,23 @@ class HumanLikeness:
 OFFSET_CURVES = ("hip", "knee", "ankle", "pelvis_tilt", "thigh")  #: the angles whose offsets are reported
 
 
-def _offset_curves(s: SideCycles, norm: SideCycles) -> dict[str, np.ndarray]:
-    """Each angle's mean curve minus the normative one (deg, 101 points), the thigh's from hip and pelvis."""
-    diff = {
-        k: s.curve("angle", k)[0] - norm.curve("angle", k)[0]
-        for k in ("hip", "knee", "ankle", "pelvis_tilt")
-        if s.has("angle", k) and norm.has("angle", k)
-    }
-    if "hip" in diff and "pelvis_tilt" in diff:
-        diff["thigh"] = diff["hip"] - diff["pelvis_tilt"]
-    return diff
-
-
-def _phase_offsets(diff: dict[str, np.ndarray], toe_off_pct: float) -> tuple[dict, dict]:
-    """(stance, swing) offsets of each curve: mean of the walk's curve minus the normative one over
-    0 % .. toe off and toe off .. 100 % (the 101-point cycle split at the nearest point)."""
+def _phase_offsets(s: SideCycles, norm: SideCycles, toe_off_pct: float) -> tuple[dict, dict]:
+    """(stance, swing) offsets of each angle: mean of the walk's curve minus the normative one over
+    0 % .. toe off and toe off .. 100 % (the 101-point cycle split at the nearest point); the thigh's is
+    the hip's minus the pelvis's."""
     split = int(round(toe_off_pct))
+    stance: dict[str, float] = {}
+    swing: dict[str, float] = {}
     if not 0 < split < 100:
-        return {}, {}
-    stance = {k: float(np.mean(d[:split])) for k, d in diff.items()}
-    swing = {k: float(np.mean(d[split:])) for k, d in diff.items()}
+        return stance, swing
+    for k in ("hip", "knee", "ankle", "pelvis_tilt"):
+        if not (s.has("angle", k) and norm.has("angle", k)):
+            continue
+        d = s.curve("angle", k)[0] - norm.curve("angle", k)[0]
+        stance[k], swing[k] = float(np.mean(d[:split])), float(np.mean(d[split:]))
+    for part in (stance, swing):
+        if "hip" in part and "pelvis_tilt" in part:
+            part["thigh"] = part["hip"] - part["pelvis_tilt"]
     return stance, swing
 
 
@@ -131,13 +128,14 @@ def _side_quality(
         return q
     q.r = {k: float(comparison_side[k].r) for k in ("hip", "knee", "ankle") if k in comparison_side}
     q.rmse = {k: float(comparison_side[k].rmse) for k in ("hip", "knee", "ankle") if k in comparison_side}
-    diff = _offset_curves(s, norm.side(side))
-    q.offset = {k: float(np.mean(d)) for k, d in diff.items()}
+    q.offset = {k: float(m.offset) for k, m in comparison_side.items() if k in OFFSET_CURVES}
+    if "hip" in q.offset and "pelvis_tilt" in q.offset:
+        q.offset["thigh"] = q.offset["hip"] - q.offset["pelvis_tilt"]
     q.cadence = float(s.spatiotemporal.get("cadence", np.nan))
     knee, ankle, hip = s.angles["knee"], s.angles["ankle"], s.angles["hip"]
     toe_off = np.asarray(s.toe_off_pct, dtype=float)
     q.toe_off_pct = float(np.nanmean(toe_off))
-    q.offset_stance, q.offset_swing = _phase_offsets(diff, q.toe_off_pct)
+    q.offset_stance, q.offset_swing = _phase_offsets(s, norm.side(side), q.toe_off_pct)
     stance_min = [
         float(np.min(row[10 : int(t)]))
         for row, t in zip(knee, toe_off, strict=True)

@@ -289,8 +289,12 @@ class ReflexController:
         # ---- hip muscles: trunk balance in stance (M3), leg placement in swing (M6, M10), braking (M9)
         alpha_tgt = c0 - cv * sh[_VEL] - sh[_THETA]
         hip_tgt = alpha_tgt + 0.5 * knee_tgt
-        lim = self._trunk_lim
-        e_theta, dtheta = min(max(sh[_THETA] - theta_tgt, -lim), lim), sh[_DTHETA]
+        e_theta, dtheta = sh[_THETA] - theta_tgt, sh[_DTHETA]
+        lim = self._trunk_lim  # inf without the trunk_limit option: neither test is then ever true
+        if e_theta > lim:
+            e_theta = lim
+        elif e_theta < -lim:
+            e_theta = -lim
         e_alpha, dalpha = sh[i + _ALPHA] - alpha_tgt, sh[i + _DALPHA]
         e_hip = sh[i + _PHI_HIP] - hip_tgt
         trunk_gate = sh[i + _LOAD] if stance else 0.0
