@@ -52,6 +52,9 @@ class ControllerConfig:
     late_stance: bool = False
     #: one more searched parameter, TRUNK_LIM: the stance trunk servo's pitch error clipped to +-TRUNK_LIM
     trunk_limit: bool = False
+    #: two more searched parameters, GLU_1_FG and HAM_2_FG: stance force feedback of glut_max and the
+    #: hamstrings (Song & Geyer 2015's M1/M2 hip-extensor pathways, which osim-rl's 2D law leaves out)
+    stance_extensors: bool = False
 
 
 @dataclass(frozen=True)

@@ -538,6 +538,40 @@ def test_trunk_limit_clips_the_stance_trunk_servo_s_pitch_error():
         ReflexController(gains, trunk_limit=True)
 
 
+# ------------------------------------------------------------------------ stance_extensors option
+def test_stance_extensors_feed_glu_and_ham_back_their_own_force_in_stance_only():
+    from gaitsim.control.parameters import STANCE_EXTENSORS_PARAMS, controller_params
+
+    table = controller_params(late_stance=True, stance_extensors=True)
+    assert table.names[-2:] == STANCE_EXTENSORS_PARAMS.names == ("GLU_1_FG", "HAM_2_FG") and len(table) == 42
+    p = np.concatenate([params(), [0.5, 0.8]])  # gains are physical as given (per Fmax)
+    force = {("glut_max", R): 0.4, ("hamstrings", R): 0.3, ("glut_max", L): 0.6, ("hamstrings", L): 0.5}
+    # right leg in single stance, left in swing: the right's own forces feed back, the swing leg's do not
+    _, u = run(p, obs(load=(1.0, 0.0), force=force), stance_extensors=True)
+    assert excitation(u, "glut_max", R) == pytest.approx(0.01 + 0.5 * 0.4)
+    assert excitation(u, "hamstrings", R) == pytest.approx(0.01 + 0.8 * 0.3)
+    assert others_silent(u, ("glut_max", R), ("hamstrings", R))
+    # double support, the right leg behind (swing initiation): its feedback fades with the left's load
+    # (0.7 of body weight -> 30 % left), while the leading left leg keeps all of its own
+    o = obs(load=(0.4, 0.7), phi_hip=(PI + D(20), PI - D(10)), force=force)
+    ctrl, u = run(p, o, stance_extensors=True)
+    assert ctrl.legs[R].swing_init and not ctrl.legs[L].swing_init
+    assert excitation(u, "glut_max", R) == pytest.approx(0.01 + 0.3 * 0.5 * 0.4)
+    assert excitation(u, "hamstrings", R) == pytest.approx(0.01 + 0.3 * 0.8 * 0.3)
+    assert excitation(u, "glut_max", L) == pytest.approx(0.01 + 0.5 * 0.6)
+    assert excitation(u, "hamstrings", L) == pytest.approx(0.01 + 0.8 * 0.5)
+    # the other leg carrying more than body weight ends the fading leg's feedback (no negative drive)
+    o = obs(load=(0.2, 1.3), phi_hip=(PI + D(20), PI - D(10)), force=force)
+    assert excitation(run(p, o, stance_extensors=True)[1], "glut_max", R) == 0.01
+    # at its nominal zeros the option is the paper's law, bit for bit, with every other pathway on
+    gains = params(GLU_3_PG=1.0, HAM_3_GLU=0.5, VAS_1_FG=1.0, SOL_1_FG=1.0, HFL_6_PG=1.0)
+    o = obs(load=(1.0, 0.3), theta=D(15), phi_hip=(PI + D(20), PI - D(10)), force=force)
+    nominal = np.concatenate([gains, STANCE_EXTENSORS_PARAMS.nominal])
+    np.testing.assert_array_equal(run(nominal, o, stance_extensors=True)[1], run(gains, o)[1])
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(gains, stance_extensors=True)
+
+
 # ------------------------------------------------------------------------------- ta_stance option
 def test_ta_stance_scales_the_tibialis_servo_in_stance_only():
     from gaitsim.control.parameters import TA_STANCE_PARAMS, controller_params

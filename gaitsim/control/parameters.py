@@ -205,6 +205,25 @@ TRUNK_LIMIT_PARAMS = ParamTable(
 )
 """Extra searched parameter of the ``trunk_limit`` controller option, appended after the others."""
 
+STANCE_EXTENSORS_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name=name,
+            nominal=0.0,
+            lower=0.0,
+            upper=2.0,
+            unit="1/Fmax",
+            doc=f"{doc} (option stance_extensors; Song & Geyer 2015, absent from osim-rl's 2D law); 0 = the "
+            "paper's law.",
+        )
+        for name, doc in (
+            ("GLU_1_FG", "Stance positive force feedback of glut_max (M1, the compliant leg: hip extension)"),
+            ("HAM_2_FG", "Stance positive force feedback of the hamstrings (M2, no knee overextension)"),
+        )
+    ]
+)
+"""Extra searched parameters of the ``stance_extensors`` controller option, appended after the others."""
+
 #: the controller options that add searched parameters, in the order their parameters are appended
 CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "stance_bias": STANCE_BIAS_PARAMS,
@@ -213,6 +232,7 @@ CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "gas_preswing": GAS_PRESWING_PARAMS,
     "late_stance": LATE_STANCE_PARAMS,
     "trunk_limit": TRUNK_LIMIT_PARAMS,
+    "stance_extensors": STANCE_EXTENSORS_PARAMS,
 }
 
 
@@ -246,8 +266,9 @@ def controller_table(options: object) -> ParamTable:
 def controller_params_of_size(n_values: int) -> ParamTable:
     """The controller table that has ``n_values`` parameters, where only one configuration has that
     length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing``, ``gas_preswing`` or
-    ``trunk_limit`` and 40 is ``stance_bias``, ``late_stance`` or three of those together, so such a vector
-    needs its scenario to say which: :func:`controller_params` of that scenario's options)."""
+    ``trunk_limit``, 39 ``stance_extensors`` or two of those four, and 40 ``stance_bias``, ``late_stance``,
+    three of the four or ``stance_extensors`` with one, so such a vector needs its scenario to say which:
+    :func:`controller_params` of that scenario's options)."""
     matches = [
         table
         for flags in itertools.product((False, True), repeat=len(CONTROLLER_OPTIONS))

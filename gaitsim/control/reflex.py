@@ -28,11 +28,12 @@ hip = iliopsoas, glut_max, hamstrings; knee = rect_fem, vasti, bifemsh; ankle = 
 # Layout of one sensed sample (a flat list of floats, so the delay line stores it cheaply).
 _THETA, _DTHETA, _VEL = 0, 1, 2
 _LEG0 = 3
-_LOAD, _ALPHA, _DALPHA, _PHI_HIP, _PHI_KNEE, _DPHI_KNEE, _PHI_ANKLE, _F_RF, _F_VAS, _F_GAS, _F_SOL = range(11)
-_PER_LEG = 11
-# Muscle-force columns of the right leg in MUSCLE_NAMES order (rect_fem, vasti, gastroc, soleus);
-# the left leg is 9 further on.
-_FORCE_COLUMNS = (3, 4, 6, 7)
+(_LOAD, _ALPHA, _DALPHA, _PHI_HIP, _PHI_KNEE, _DPHI_KNEE, _PHI_ANKLE,
+ _F_RF, _F_VAS, _F_GAS, _F_SOL, _F_GLU, _F_HAM) = range(13)  # fmt: skip
+_PER_LEG = 13
+# Muscle-force columns of the right leg in MUSCLE_NAMES order (rect_fem, vasti, gastroc, soleus, glut_max,
+# hamstrings); the left leg is 9 further on.
+_FORCE_COLUMNS = (3, 4, 6, 7, 1, 2)
 
 
 def delay_steps(delay_s: float, control_dt: float) -> int:
@@ -102,6 +103,7 @@ class ReflexController:
         gas_preswing: bool = False,
         late_stance: bool = False,
         trunk_limit: bool = False,
+        stance_extensors: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
         table = controller_params(
@@ -111,6 +113,7 @@ class ReflexController:
             gas_preswing=gas_preswing,
             late_stance=late_stance,
             trunk_limit=trunk_limit,
+            stance_extensors=stance_extensors,
         )
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
@@ -145,6 +148,13 @@ class ReflexController:
         #: rad, the largest trunk-pitch error the stance trunk servo sees (``trunk_limit`` option); clipping
         #: to +-inf is exact, so without the option the law is unchanged bit for bit
         self._trunk_lim = self._physical[table.index("TRUNK_LIM")] if trunk_limit else math.inf
+        #: stance force feedback gains of GLU and HAM (``stance_extensors`` option, Song & Geyer 2015's M1/M2
+        #: hip-extensor pathways); None without it, and the law then skips them (the paper's, bit for bit)
+        self._extensors = (
+            (self._physical[table.index("GLU_1_FG")], self._physical[table.index("HAM_2_FG")])
+            if stance_extensors
+            else None
+        )
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -242,11 +252,11 @@ class ReflexController:
     # ------------------------------------------------------------------------------------------------
     @staticmethod
     def _sense(obs: Observation) -> list[float]:
-        """Flatten what the laws read into one list: body signals, then 11 per leg (right, left)."""
+        """Flatten what the laws read into one list: body signals, then 13 per leg (right, left)."""
         f = obs.muscle_force.tolist()
         ld, ph, pk, pa = obs.load, obs.phi_hip, obs.phi_knee, obs.phi_ankle
         dh, dk = obs.dphi_hip, obs.dphi_knee
-        c_rf, c_vas, c_gas, c_sol = _FORCE_COLUMNS
+        c_rf, c_vas, c_gas, c_sol, c_glu, c_ham = _FORCE_COLUMNS
         s = [obs.theta, obs.dtheta, obs.forward_velocity]
         for leg in (0, 1):
             k = leg * N_LEG_MUSCLES
@@ -262,6 +272,8 @@ class ReflexController:
                 f[c_vas + k],
                 f[c_gas + k],
                 f[c_sol + k],
+                f[c_glu + k],
+                f[c_ham + k],
             )
         return s
 
@@ -312,6 +324,13 @@ class ReflexController:
             hfl += max(hfl_10_pg * e_hip, 0.0)
             glu += max(-glu_10_pg * e_hip, 0.0)
         ham = base + ham_3_glu * glu_3
+        if self._extensors is not None and stance:
+            # M1/M2 (stance_extensors): the loaded leg's hip extensors hold on their own force, fading in
+            # swing initiation as the other leg takes the load (as VAS's force feedback does)
+            glu_1_fg, ham_2_fg = self._extensors
+            gate = max(1.0 - sh[c + _LOAD], 0.0) if init else 1.0
+            glu += gate * max(glu_1_fg * sh[i + _F_GLU], 0.0)
+            ham += gate * max(ham_2_fg * sh[i + _F_HAM], 0.0)
         if stop_leg:
             ham += max(-ham_9_pg * (e_alpha - alpha_delta), 0.0)
 
