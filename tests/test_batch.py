@@ -97,39 +97,27 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
         "speed_1.45_GAS0.3_SOL0.3",
     ]  # the full-strength control is the shipped speed_1.45.h5 itself
     by_name = {c.name: c.scenario for c in plan}
-    candidates = reference_file("candidates")
-    # each condition's later stage starts from its earlier one (run W13 from the 1.45 m/s walk, then W13b),
-    # named absolutely so that the batch resumes from any directory
-    for name in ("speed_1.45_SOL0.8", "speed_1.45_GAS0.6", "speed_1.45_GAS0.6_SOL0.6"):
-        assert by_name[name].optimizer.start == str((candidates / f"W13_{name}.h5").resolve())
-    assert by_name["speed_1.45_GAS0.3_SOL0.3"].optimizer.start == str(
-        (candidates / "W13b_speed_1.45_GAS0.3_SOL0.3.h5").resolve()
-    )
-    # SOL 0.6 and GAS 0.8 in one stage from the 1.45 m/s walk: exactly what `gaitsim simulate --weak`
-    # runs on defaults (runs D06, W14)
+    # every condition is one stage from the 1.45 m/s walk: exactly what `gaitsim simulate --weak` runs on
+    # defaults (session 24, from run PO27)
     from gaitsim.optimize.defaults import default_scenario
 
     walk = reference_file("solutions", "speed_1.45.h5").resolve()
-    for name in ("speed_1.45_SOL0.6", "speed_1.45_GAS0.8"):
-        planned = by_name[name].to_dict()
-        default = default_scenario(weakness=by_name[name].model.weakness).to_dict()
+    for name, scenario in by_name.items():
+        planned = scenario.to_dict()
+        default = default_scenario(weakness=scenario.model.weakness).to_dict()
         assert Path(planned["optimizer"].pop("start")).resolve() == walk
         assert reference_file(*default["optimizer"].pop("start").split("/")[1:]).resolve() == walk
         assert planned == default, name
-    # the later stages' robust recipe, and the speed term doubled where the first stage was slow
-    assert {(s.optimizer.evaluations, s.optimizer.selection_trials) for s in by_name.values()} == {
-        (6, 16),
-        (4, 16),
-    }
-    assert by_name["speed_1.45_SOL0.6"].objective.w_speed == 1000.0
-    assert by_name["speed_1.45_SOL0.8"].objective.w_speed == 500.0  # walk_target.toml's
+    # the weakness recipe: walk_target.toml's speed term doubled, 6 walks per candidate, 16 selection trials
+    assert {(s.optimizer.evaluations, s.optimizer.selection_trials) for s in by_name.values()} == {(6, 16)}
+    assert {s.objective.w_speed for s in by_name.values()} == {1000.0}
     assert all(s.optimizer.selection_rank == "human_likeness" for s in by_name.values())  # walk_target.toml's
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
     # the 1.45 m/s walk's controller options (walk_target.toml's), without which its parameters are
     # another walk
     controllers = [c.scenario.controller for c in plan]
-    assert all(k.ta_stance and k.gas_preswing and k.late_stance for k in controllers)
+    assert all(k.ta_stance and k.gas_preswing and k.late_stance and k.stance_extensors for k in controllers)
 
 
 def test_the_shipped_speed_sweep_plans_each_speed_from_its_neighbour_s_chain(tmp_path):
@@ -139,7 +127,7 @@ def test_the_shipped_speed_sweep_plans_each_speed_from_its_neighbour_s_chain(tmp
     assert [s.task.target_speed for s in by_name.values()] == [1.27, 1.1, 1.62, 1.8, 0.8]
     starts = {n: Path(s.optimizer.start).name for n, s in by_name.items()}
     assert starts == {
-        "speed_1.27": "speed_1.45.h5",
+        "speed_1.27": "LS1.h5",  # the 1.45 m/s walk of sessions 19-23
         "speed_1.10": "S19_speed_1.10.h5",
         "speed_1.62": "U22.h5",
         "speed_1.80": "V2.h5",

@@ -32,23 +32,17 @@ def test_a_weakness_continues_from_the_shipped_walk_at_1_45():
 
 
 def test_a_weakness_runs_the_measured_one_stage_recipe():
-    """``simulate --weak SOL=0.6`` on defaults is run D06's scenario (1.432 m/s, 100/100/100 % robust in one
-    stage; walk_target.toml as it is ended 0.062 m/s slow), started from the same bytes — and the shipped
-    SOL 0.6 walk is D06's (session 20, run D07 reproduced it with the default command on 2 workers)."""
-    import numpy as np
-
-    d06 = read_results(reference_file("candidates", "D06_speed_1.45_SOL0.6.h5"))
-    shipped = read_results(reference_file("solutions", "speed_1.45_SOL0.6.h5"))
-    s = default_scenario(weakness={"soleus_r": 0.6, "soleus_l": 0.6})
-    measured, default = d06.scenario.to_dict(), s.to_dict()
-    assert measured["optimizer"].pop("start") == "reference_data/candidates/LS1.h5"
-    start = default["optimizer"].pop("start")
-    assert measured == default
-    assert shipped.scenario.to_dict() == s.to_dict()
-    assert np.array_equal(shipped.params, d06.params) and np.array_equal(shipped.init_state, d06.init_state)
-    seed = reference_file(*start.split("/")[1:]).read_bytes()
-    assert hashlib.sha256(seed).hexdigest() == d06.provenance["seeded_from_sha256"]
-    plain = default_scenario(target_speed=1.45)  # a speed alone keeps walk_target.toml's recipe
+    """``simulate --weak SOL=0.6`` on defaults is the scenario every shipped weakness walk ran (session 24:
+    one stage each from the shipped 1.45 m/s walk), started from the same bytes; a speed alone keeps
+    walk_target.toml's recipe."""
+    weak = {"SOL": 0.6, "GAS": 0.6}
+    s = default_scenario(weakness={"soleus_r": 0.6, "soleus_l": 0.6, "gastroc_r": 0.6, "gastroc_l": 0.6})
+    shipped = read_results(reference_file("solutions", "speed_1.45_GAS0.6_SOL0.6.h5"))
+    assert shipped.scenario.to_dict() == s.to_dict() == default_scenario(weakness=weak).to_dict()
+    seed = reference_file(*s.optimizer.start.split("/")[1:]).read_bytes()
+    assert hashlib.sha256(seed).hexdigest() == shipped.provenance["seeded_from_sha256"]
+    assert (s.objective.w_speed, s.optimizer.evaluations, s.optimizer.selection_trials) == (1000.0, 6, 16)
+    plain = default_scenario(target_speed=1.45)
     assert plain.objective.w_speed == 500.0 and plain.optimizer.evaluations == 4
 
 
@@ -165,8 +159,9 @@ def test_the_target_scenario_s_bounds_contain_its_start():
 
 
 def test_a_seed_walk_keeps_the_bounds_it_meets_and_no_others():
-    """walk_target.toml bounds the G3 family (TA_5_ST of the ``ta_stance`` option, theta_tgt <= 1.2, ...);
-    the session-12 walk H30 has no TA_5_ST and is checked here value by value against each bound."""
+    """walk_target.toml bounds its family (TA_5_ST of the ``ta_stance`` option, SOL_0_LS of ``late_stance``,
+    theta_tgt <= 1.2, ...); the session-12 walk H30 has neither option's parameter and is checked here value
+    by value against each bound."""
     from gaitsim.control.parameters import controller_table
     from gaitsim.optimize.defaults import seed_bounds
     from gaitsim.scenario import load_scenario
@@ -179,8 +174,10 @@ def test_a_seed_walk_keeps_the_bounds_it_meets_and_no_others():
     res = read_results(old)
     value = dict(zip(controller_table(res.scenario.controller).names, res.params, strict=True))
     assert "TA_5_ST" in base.upper and "TA_5_ST" not in upper and "TA_5_ST" not in value
+    assert "SOL_0_LS" in base.lower and "SOL_0_LS" not in lower and "SOL_0_LS" not in value
     for name, bound in base.lower.items():
-        assert (name in lower) == (value[name] >= bound), name
+        if name in value:
+            assert (name in lower) == (value[name] >= bound), name
     for name, bound in base.upper.items():
         if name in value:
             assert (name in upper) == (value[name] <= bound), name
