@@ -97,20 +97,27 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
         "speed_1.45_GAS0.3_SOL0.3",
     ]  # the full-strength control is the shipped speed_1.45.h5 itself
     by_name = {c.name: c.scenario for c in plan}
-    # every condition is one stage from the 1.45 m/s walk: exactly what `gaitsim simulate --weak` runs on
-    # defaults (session 24, from run PO27)
+    # every condition is one stage of exactly what `gaitsim simulate --weak` runs on defaults (session 25,
+    # from run PO27) from the 1.45 m/s walk; the severe case from the committed SOL+GAS 0.45 stage with a fall
+    # charged 3x (no walk was found without)
     from gaitsim.optimize.defaults import default_scenario
 
     walk = reference_file("solutions", "speed_1.45.h5").resolve()
+    middle = reference_file("candidates", "W25_speed_1.45_GAS0.45_SOL0.45.h5").resolve()
     for name, scenario in by_name.items():
         planned = scenario.to_dict()
-        default = default_scenario(weakness=scenario.model.weakness).to_dict()
-        assert Path(planned["optimizer"].pop("start")).resolve() == walk
-        assert reference_file(*default["optimizer"].pop("start").split("/")[1:]).resolve() == walk
+        severe = name == "speed_1.45_GAS0.3_SOL0.3"
+        default = default_scenario(weakness=scenario.model.weakness, start=middle if severe else None)
+        if severe:
+            default = default.replace(objective={"w_fall": 3000.0})
+        default = default.to_dict()
+        assert Path(planned["optimizer"].pop("start")).resolve() == (middle if severe else walk), name
+        default["optimizer"].pop("start")
         assert planned == default, name
     # the weakness recipe: walk_target.toml's speed term doubled, 6 walks per candidate, 16 selection trials
     assert {(s.optimizer.evaluations, s.optimizer.selection_trials) for s in by_name.values()} == {(6, 16)}
     assert {s.objective.w_speed for s in by_name.values()} == {1000.0}
+    assert [s.objective.w_fall for s in by_name.values()] == [1000.0] * 5 + [3000.0]
     assert all(s.optimizer.selection_rank == "human_likeness" for s in by_name.values())  # walk_target.toml's
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml

@@ -31,16 +31,55 @@ def test_a_weakness_continues_from_the_shipped_walk_at_1_45():
     assert s.name == "speed_1.45_SOL0.6"
 
 
-def test_a_weakness_runs_the_measured_one_stage_recipe():
-    """``simulate --weak SOL=0.6`` on defaults is the scenario every shipped weakness walk ran (session 24:
-    one stage each from the shipped 1.45 m/s walk), started from the same bytes; a speed alone keeps
-    walk_target.toml's recipe."""
-    weak = {"SOL": 0.6, "GAS": 0.6}
-    s = default_scenario(weakness={"soleus_r": 0.6, "soleus_l": 0.6, "gastroc_r": 0.6, "gastroc_l": 0.6})
-    shipped = read_results(reference_file("solutions", "speed_1.45_GAS0.6_SOL0.6.h5"))
-    assert shipped.scenario.to_dict() == s.to_dict() == default_scenario(weakness=weak).to_dict()
+WEAKNESS_SET = {
+    "SOL0.8": {"SOL": 0.8},
+    "SOL0.6": {"SOL": 0.6},
+    "GAS0.8": {"GAS": 0.8},
+    "GAS0.6": {"GAS": 0.6},
+    "GAS0.6_SOL0.6": {"SOL": 0.6, "GAS": 0.6},
+}
+
+
+@pytest.mark.parametrize("label", WEAKNESS_SET)
+def test_every_shipped_weakness_walk_is_what_simulate_weak_runs_on_defaults(label):
+    """``gaitsim simulate --weak ...`` on defaults is the scenario each shipped weakness walk ran (session 25:
+    one stage each from the shipped 1.45 m/s walk), started from the same bytes."""
+    shipped = read_results(reference_file("solutions", f"speed_1.45_{label}.h5"))
+    s = default_scenario(weakness=WEAKNESS_SET[label])
+    assert shipped.scenario.to_dict() == s.to_dict()
     seed = reference_file(*s.optimizer.start.split("/")[1:]).read_bytes()
     assert hashlib.sha256(seed).hexdigest() == shipped.provenance["seeded_from_sha256"]
+
+
+def test_the_severe_weakness_continues_in_strength_with_falls_charged_harder():
+    """SOL+GAS 0.3: one stage of the default recipe from the 1.45 m/s, SOL+GAS 0.6 or 0.45 walk found no walk
+    (session 25: best falls at 6.1, 6.8, 8.1 s); the shipped one is that recipe with a fall charged 3x, from
+    the committed 0.45 stage, which is the recipe as it is from the shipped SOL+GAS 0.6 walk."""
+    moderate = "reference_data/solutions/speed_1.45_GAS0.6_SOL0.6.h5"
+    middle = "reference_data/candidates/W25_speed_1.45_GAS0.45_SOL0.45.h5"
+    shipped = read_results(reference_file("solutions", "speed_1.45_GAS0.3_SOL0.3.h5"))
+    s = default_scenario(weakness={"SOL": 0.3, "GAS": 0.3}, start=middle)
+    assert shipped.scenario.to_dict() == s.replace(objective={"w_fall": 3000.0}).to_dict()
+    seed = reference_file(*middle.split("/")[1:]).read_bytes()
+    assert hashlib.sha256(seed).hexdigest() == shipped.provenance["seeded_from_sha256"]
+    stage = read_results(reference_file(*middle.split("/")[1:]))
+    assert (
+        stage.scenario.to_dict()
+        == default_scenario(weakness={"SOL": 0.45, "GAS": 0.45}, start=moderate).to_dict()
+    )
+
+
+def test_a_weakness_runs_the_robust_recipe_and_a_speed_alone_does_not():
+    from gaitsim.model.weakness import resolve_weakness
+
+    by_muscle = default_scenario(
+        weakness={"soleus_r": 0.6, "soleus_l": 0.6, "gastroc_r": 0.6, "gastroc_l": 0.6}
+    )
+    s = default_scenario(weakness={"SOL": 0.6, "GAS": 0.6})
+    assert resolve_weakness(by_muscle.model.weakness) == resolve_weakness(s.model.weakness)
+    one, other = by_muscle.to_dict(), s.to_dict()
+    one["model"].pop("weakness"), other["model"].pop("weakness")
+    assert one == other  # the same name, recipe and start, however the muscles are named
     assert (s.objective.w_speed, s.optimizer.evaluations, s.optimizer.selection_trials) == (1000.0, 6, 16)
     plain = default_scenario(target_speed=1.45)
     assert plain.objective.w_speed == 500.0 and plain.optimizer.evaluations == 4

@@ -8,6 +8,8 @@ optimization history; drops the time series (``gaitsim replay`` brings them back
 The reward stored is that of a fresh replay with the current model, which is what tests compare.
 Writes the scenario beside it (``DST`` with ``.toml``) and records the replay's SHA-256 in
 ``tests/data/shipped_replays.json`` (SHA-256, sampled states, event counts: what the replay test compares).
+Paths the results name inside this repository (the scenario's start, provenance ``start``, ``seeded_from``)
+are stored relative to it, as ``reference_data/...``: a batch stores the absolute paths of its machine.
 ``--rescore`` stores a fresh replay's reward in shipped files in place (everything else kept, the reason in
 provenance ``rescored``), for when a measure's definition was corrected but the walk is unchanged.
 """
@@ -24,9 +26,25 @@ from gaitsim.results import read_results, write_results
 from gaitsim.simulation.replay import replay
 
 
+def _in_repo(path: object) -> object:
+    """An absolute path inside this repository as a repository-relative one; anything else as it is."""
+    if not isinstance(path, str) or not Path(path).is_absolute():
+        return path
+    try:
+        return Path(path).resolve().relative_to(ROOT).as_posix()
+    except ValueError:
+        return path
+
+
 def main(src: str, dst: str) -> None:
     res = read_results(src)
     again = replay(src)
+    scenario = res.scenario
+    start = _in_repo(scenario.optimizer.start)
+    if start != scenario.optimizer.start:
+        optimizer = dataclasses.replace(scenario.optimizer, start=start)
+        relative = dataclasses.replace(scenario, optimizer=optimizer)
+        res = dataclasses.replace(res, scenario_toml=relative.to_toml())
     shipped = dataclasses.replace(
         res,
         trajectory=None,
@@ -36,14 +54,15 @@ def main(src: str, dst: str) -> None:
         fall_reason=again.fall_reason,
         duration=again.duration,
         provenance={
-            **res.provenance,
+            **{k: _in_repo(v) if k in ("start", "seeded_from") else v for k, v in res.provenance.items()},
             "model_sha256": again.provenance["model_sha256"],
             "source": Path(src).name,
         },
     )
     write_results(dst, shipped)
     Path(dst).with_suffix(".toml").write_text(res.scenario_toml, encoding="utf-8")
-    _record_hash(Path(dst).name, replay(dst))
+    if Path(dst).resolve().parent == ROOT / "reference_data" / "solutions":  # what the replay test holds
+        _record_hash(Path(dst).name, replay(dst))
     a = assess_walk(again)
     print(f"wrote {dst}: reward {again.reward['total']:.3f}, {a.verdict}, {a.speed:.3f} m/s")
 
