@@ -55,6 +55,9 @@ class ControllerConfig:
     #: two more searched parameters, GLU_1_FG and HAM_2_FG: stance force feedback of glut_max and the
     #: hamstrings (Song & Geyer 2015's M1/M2 hip-extensor pathways, which osim-rl's 2D law leaves out)
     stance_extensors: bool = False
+    #: two more searched parameters, RF_SW_PG and RF_SW_ANGLE: RF excitation in swing on knee flexion beyond
+    #: an angle (a swing-knee check through the biarticular knee extensor; docs/controller.md)
+    swing_rf: bool = False
 
 
 @dataclass(frozen=True)

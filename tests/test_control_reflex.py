@@ -572,6 +572,33 @@ def test_stance_extensors_feed_glu_and_ham_back_their_own_force_in_stance_only()
         ReflexController(gains, stance_extensors=True)
 
 
+# ------------------------------------------------------------------------------- swing_rf option
+def test_swing_rf_checks_the_swing_knee_through_rf_beyond_its_angle():
+    from gaitsim.control.parameters import SWING_RF_PARAMS, controller_params
+
+    table = controller_params(stance_extensors=True, swing_rf=True)
+    assert table.names[-2:] == SWING_RF_PARAMS.names == ("RF_SW_PG", "RF_SW_ANGLE") and len(table) == 41
+    p = np.concatenate([params(), [2.0, 1.0]])  # 2 per rad beyond 50 + 1 * 10 = 60 deg of knee flexion
+    straight, flexed = {"phi_knee": PI}, {"phi_knee": PI - D(75)}
+    steps = [obs(load=(1.0, 0.0), **_left(s)) for s in (straight, flexed)]  # left leg swinging
+    ctrl, u = run(p, *steps, swing_rf=True)
+    assert ctrl.legs[L].swing
+    assert excitation(u, "rect_fem", L) == pytest.approx(0.01 + 2.0 * D(15))
+    assert others_silent(u, ("rect_fem", L))
+    # flexed less than the angle: nothing; a stance knee flexed as far: nothing (swing only)
+    less = [obs(load=(1.0, 0.0), **_left(s)) for s in (straight, {"phi_knee": PI - D(55)})]
+    assert excitation(run(p, *less, swing_rf=True)[1], "rect_fem", L) == 0.01
+    stance = obs(load=(1.0, 0.0), phi_knee=(PI - D(75), PI))
+    assert excitation(run(p, stance, swing_rf=True)[1], "rect_fem", R) == 0.01
+    # at its nominal zero gain the option is the paper's law, bit for bit, with the other knee pathways on
+    gains = params(RF_8_DG_knee=1.0, BFSH_7_PG=0.5, VAS_1_FG=1.0, RF_1_FG=1.0)
+    moving = [obs(load=(1.0, 0.0), **_left(s)) for s in (straight, {**flexed, "dphi_knee": -2.0})]
+    nominal = np.concatenate([gains, SWING_RF_PARAMS.nominal])
+    np.testing.assert_array_equal(run(nominal, *moving, swing_rf=True)[1], run(gains, *moving)[1])
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(gains, swing_rf=True)
+
+
 # ------------------------------------------------------------------------------- ta_stance option
 def test_ta_stance_scales_the_tibialis_servo_in_stance_only():
     from gaitsim.control.parameters import TA_STANCE_PARAMS, controller_params

@@ -216,11 +216,12 @@ def test_fit_carries_controller_values_over_by_name_between_option_tables():
     fitted = dict(zip(late.control.names, late.fit(seed, ta_only.names), strict=True))
     assert fitted["TA_10_OFF"] == 0.0 and "TA_5_ST" not in fitted  # nominal: the paper's servo
     # a vector of the space's own length is in its layout; 40 values are stance_bias's, late_stance's,
-    # three of the four one-parameter options together or stance_extensors with one of them (10 ways):
+    # three of the four one-parameter options together, or stance_extensors or swing_rf with one of them
+    # (14 ways):
     # refused without names, mapped with them
     np.testing.assert_array_equal(late.fit(seed), seed)
     bias = controller_params(stance_bias=True)
-    with pytest.raises(ValueError, match="fit 10 controller configurations"):
+    with pytest.raises(ValueError, match="fit 14 controller configurations"):
         both.fit(np.ones(len(bias)))
     assert list(both.fit(np.ones(len(bias)), bias.names)[-1:]) == [1.0]  # TA_5_ST at its nominal
     with pytest.raises(ValueError, match="match no controller configuration"):

@@ -224,6 +224,31 @@ STANCE_EXTENSORS_PARAMS = ParamTable(
 )
 """Extra searched parameters of the ``stance_extensors`` controller option, appended after the others."""
 
+SWING_RF_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name="RF_SW_PG",
+            nominal=0.0,
+            lower=0.0,
+            upper=5.0,
+            unit="1/rad",
+            doc="RF excitation in swing per radian of knee flexion beyond RF_SW_ANGLE (option swing_rf): "
+            "the biarticular knee extensor checks the swing knee while it flexes the hip, so the foot still "
+            "clears (a knee extensor alone stops the knee and trips, docs/optimizer.md session 25); 0 = the "
+            "paper's law.",
+        ),
+        _angle(
+            "RF_SW_ANGLE",
+            scale_deg=10.0,
+            offset_deg=50.0,
+            lower=-2.0,
+            upper=2.0,
+            doc="Knee flexion in swing beyond which RF_SW_PG acts (option swing_rf).",
+        ),
+    ]
+)
+"""Extra searched parameters of the ``swing_rf`` controller option, appended after the others."""
+
 #: the controller options that add searched parameters, in the order their parameters are appended
 CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "stance_bias": STANCE_BIAS_PARAMS,
@@ -233,6 +258,7 @@ CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "late_stance": LATE_STANCE_PARAMS,
     "trunk_limit": TRUNK_LIMIT_PARAMS,
     "stance_extensors": STANCE_EXTENSORS_PARAMS,
+    "swing_rf": SWING_RF_PARAMS,
 }
 
 
@@ -266,9 +292,9 @@ def controller_table(options: object) -> ParamTable:
 def controller_params_of_size(n_values: int) -> ParamTable:
     """The controller table that has ``n_values`` parameters, where only one configuration has that
     length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing``, ``gas_preswing`` or
-    ``trunk_limit``, 39 ``stance_extensors`` or two of those four, and 40 ``stance_bias``, ``late_stance``,
-    three of the four or ``stance_extensors`` with one, so such a vector needs its scenario to say which:
-    :func:`controller_params` of that scenario's options)."""
+    ``trunk_limit``, 39 ``stance_extensors``, ``swing_rf`` or two of those four, and 40 ``stance_bias``,
+    ``late_stance``, three of the four or a two-parameter option with one, so such a vector needs its
+    scenario to say which: :func:`controller_params` of that scenario's options)."""
     matches = [
         table
         for flags in itertools.product((False, True), repeat=len(CONTROLLER_OPTIONS))

@@ -104,6 +104,7 @@ class ReflexController:
         late_stance: bool = False,
         trunk_limit: bool = False,
         stance_extensors: bool = False,
+        swing_rf: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
         table = controller_params(
@@ -114,6 +115,7 @@ class ReflexController:
             late_stance=late_stance,
             trunk_limit=trunk_limit,
             stance_extensors=stance_extensors,
+            swing_rf=swing_rf,
         )
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
@@ -153,6 +155,13 @@ class ReflexController:
         self._extensors = (
             (self._physical[table.index("GLU_1_FG")], self._physical[table.index("HAM_2_FG")])
             if stance_extensors
+            else None
+        )
+        #: RF's swing knee check (``swing_rf`` option): gain per rad of knee flexion and the flexion (rad) it
+        #: acts beyond; None without it, and the law then skips it (the paper's, bit for bit)
+        self._swing_rf = (
+            (self._physical[table.index("RF_SW_PG")], self._physical[table.index("RF_SW_ANGLE")])
+            if swing_rf
             else None
         )
         self._table = table
@@ -356,6 +365,9 @@ class ReflexController:
             bfsh += max(bfsh_8_dg * (dphi_knee - knee_off_st) * bfsh_8_pg * e_alpha_k, 0.0)
         ham_9_k = max(-ham_9_pg * (e_alpha_k - alpha_delta), 0.0) if stop_leg else 0.0
         bfsh += max(bfsh_9_g_ham * (ham_9_k - bfsh_9_ham0), 0.0)
+        if swing and self._swing_rf is not None:
+            rf_sw_pg, rf_sw_angle = self._swing_rf
+            rf += max(rf_sw_pg * ((math.pi - phi_knee) - rf_sw_angle), 0.0)  # knee flexion = pi - phi_knee
         if hold_leg:
             vas += max(-vas_10_pg * (phi_knee - knee_tgt), 0.0)
             bfsh += max(bfsh_10_pg * (phi_knee - knee_tgt), 0.0)
