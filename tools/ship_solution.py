@@ -6,8 +6,9 @@
 Keeps the root attributes (scenario, seed, version, reward, provenance), the solution and the
 optimization history; drops the time series (``gaitsim replay`` brings them back bit for bit).
 The reward stored is that of a fresh replay with the current model, which is what tests compare.
-Writes the scenario beside it (``DST`` with ``.toml``) and records the replay's SHA-256 in
-``tests/data/shipped_replays.json`` (SHA-256, sampled states, event counts: what the replay test compares).
+Writes the scenario beside it (``DST`` with ``.toml``) and, for a file in ``reference_data/solutions/``,
+records the replay in ``tests/data/shipped_replays.json`` (SHA-256, sampled states, event counts: what the
+replay test compares); a candidate (``reference_data/candidates/``) is written the same way, not recorded.
 Paths the results name inside this repository (the scenario's start, provenance ``start``, ``seeded_from``)
 are stored relative to it, as ``reference_data/...``: a batch stores the absolute paths of its machine.
 ``--rescore`` stores a fresh replay's reward in shipped files in place (everything else kept, the reason in
