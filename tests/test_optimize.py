@@ -217,8 +217,7 @@ def test_fit_carries_controller_values_over_by_name_between_option_tables():
     assert fitted["TA_10_OFF"] == 0.0 and "TA_5_ST" not in fitted  # nominal: the paper's servo
     # a vector of the space's own length is in its layout; 40 values are stance_bias's, late_stance's,
     # three of the four one-parameter options together, or stance_extensors or swing_rf with one of them
-    # (14 ways):
-    # refused without names, mapped with them
+    # (14 ways): refused without names, mapped with them
     np.testing.assert_array_equal(late.fit(seed), seed)
     bias = controller_params(stance_bias=True)
     with pytest.raises(ValueError, match="fit 14 controller configurations"):

@@ -43,9 +43,7 @@ def main(src: str, dst: str) -> None:
     scenario = res.scenario
     start = _in_repo(scenario.optimizer.start)
     if start != scenario.optimizer.start:
-        optimizer = dataclasses.replace(scenario.optimizer, start=start)
-        relative = dataclasses.replace(scenario, optimizer=optimizer)
-        res = dataclasses.replace(res, scenario_toml=relative.to_toml())
+        res = dataclasses.replace(res, scenario_toml=scenario.replace(optimizer={"start": start}).to_toml())
     shipped = dataclasses.replace(
         res,
         trajectory=None,
