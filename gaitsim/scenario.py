@@ -208,6 +208,10 @@ class OptimizerConfig:
     #: docs/controller.md or initial-state values), inside the table's own bounds; {} = the table's
     lower: dict[str, float] = field(default_factory=dict)
     upper: dict[str, float] = field(default_factory=dict)
+    #: upper bounds *above* the table's own (osim-rl's 0-3 ranges), for the parameters a family of walks
+    #: piles up on (session 27: ``alpha_delta`` on its 3, where 3.5 by hand walks 0.08 m/s faster); a walk
+    #: found with them is outside the table's range, so a continuation from it must carry them too; {} = none
+    wider_upper: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -329,7 +333,7 @@ def _validate(s: Scenario) -> None:
     for ok, message in checks:
         if not ok:
             raise ConfigError(message)
-    if o.lower or o.upper:
+    if o.lower or o.upper or o.wider_upper:
         from gaitsim.optimize.space import SearchSpace  # validates the names and the bounds
 
         SearchSpace.for_scenario(s)

@@ -194,6 +194,38 @@ def test_narrowed_bounds_hold_every_candidate_and_bad_bounds_are_one_line_errors
             Scenario().replace(optimizer=bad)
 
 
+def test_wider_upper_bounds_let_candidates_past_the_table_and_are_checked():
+    """``optimizer.wider_upper`` raises a bound above the table's (session 27: ``alpha_delta`` piles up on
+    its 3); the unit cube maps onto the raised range, narrowing still applies, a lower "widening" fails."""
+    from gaitsim.errors import ConfigError
+    from gaitsim.scenario import Scenario
+
+    s = Scenario().replace(
+        task={"duration": 0.3},
+        optimizer={
+            "popsize": 8,
+            "sigma0": 1.0,
+            "wider_upper": {"alpha_delta": 6.0},
+            "upper": {"HFL_3_PG": 2.0},
+        },
+    )
+    table = SearchSpace.for_scenario(s).control
+    i = table.index("alpha_delta")
+    assert (table.lower[i], table.upper[i]) == (0.0, 6.0)  # the table's 0..3, raised
+    assert table.upper[table.index("HFL_3_PG")] == 2.0
+    _, candidates = Optimizer(s).ask()
+    values = [c.params[i] for c in candidates]
+    assert max(values) > 3.0 and max(values) <= 6.0  # sigma0 = the whole range: some past the table's 3
+    plain = SearchSpace.for_scenario(s.replace(optimizer={"wider_upper": {}}))
+    walk = np.array(plain.control.nominal)
+    walk[i] = 3.25  # a hand edit past the table's bound: only the widened space holds it
+    init = np.array(plain.init.nominal)
+    assert SearchSpace.for_scenario(s).contains(walk, init) and not plain.contains(walk, init)
+    for bad in ({"wider_upper": {"alpha_delta": 2.0}}, {"wider_upper": {"NO_SUCH": 4.0}}):
+        with pytest.raises(ConfigError, match="wider_upper"):
+            Scenario().replace(optimizer=bad)
+
+
 def test_fit_carries_controller_values_over_by_name_between_option_tables():
     """A seed from one controller configuration starts another at its own values, new options at nominal."""
     from gaitsim.control.parameters import controller_params

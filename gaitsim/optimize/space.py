@@ -44,19 +44,19 @@ class SearchSpace:
 
     @classmethod
     def for_scenario(cls, scenario) -> SearchSpace:
-        """The space a scenario searches: its controller options decide the controller table, and
-        ``optimizer.lower``/``upper`` narrow named bounds (e.g. to keep a reflex loop gain below 1)."""
+        """The space a scenario searches: its controller options decide the controller table,
+        ``optimizer.wider_upper`` raises named upper bounds above the table's, and ``optimizer.lower``/
+        ``upper`` narrow named bounds (e.g. to keep a reflex loop gain below 1) inside what that leaves."""
         o = scenario.optimizer
         control = controller_table(scenario.controller)
-        if not (o.lower or o.upper):
+        if not (o.lower or o.upper or o.wider_upper):
             return cls(control=control)
         known = set(control.names) | set(INIT_STATE_PARAMS.names)
-        unknown = sorted((set(o.lower) | set(o.upper)) - known)
+        unknown = sorted((set(o.lower) | set(o.upper) | set(o.wider_upper)) - known)
         if unknown:
-            raise ConfigError(f"optimizer.lower/upper: unknown parameter(s) {unknown}")
-        return cls(
-            control=_narrowed(control, o.lower, o.upper), init=_narrowed(INIT_STATE_PARAMS, o.lower, o.upper)
-        )
+            raise ConfigError(f"optimizer.lower/upper/wider_upper: unknown parameter(s) {unknown}")
+        control, init = _widened(control, o.wider_upper), _widened(INIT_STATE_PARAMS, o.wider_upper)
+        return cls(control=_narrowed(control, o.lower, o.upper), init=_narrowed(init, o.lower, o.upper))
 
     def fit(self, params: np.ndarray, names: tuple[str, ...] | None = None) -> np.ndarray:
         """Controller ``params`` of another configuration made to fit this one: extra options' parameters
@@ -90,6 +90,20 @@ class SearchSpace:
     def contains(self, params: np.ndarray, init_state: np.ndarray) -> bool:
         z = self.to_unit(params, init_state)
         return bool(np.all(z >= 0.0) and np.all(z <= 1.0))
+
+
+def _widened(table: ParamTable, upper: dict[str, float]) -> ParamTable:
+    """``table`` with the named upper bounds raised, each above the table's own."""
+    specs = []
+    for spec in table.specs:
+        hi = upper.get(spec.name, spec.upper)
+        if hi < spec.upper:
+            raise ConfigError(
+                f"optimizer.wider_upper of {spec.name}: {hi:g} must be above the table's {spec.upper:g} "
+                "(optimizer.upper narrows)"
+            )
+        specs.append(dataclasses.replace(spec, upper=hi))
+    return ParamTable(specs)
 
 
 def _narrowed(table: ParamTable, lower: dict[str, float], upper: dict[str, float]) -> ParamTable:
