@@ -198,6 +198,11 @@ class OptimizerConfig:
     #: its most robust (the winner's curse; pycma names the mean its best estimate). 0 = the best sample
     selection_trials: int = 0
     selection_pool: int = 8
+    #: > 0: the selection's trials also push each member at this many times spread evenly over one stride
+    #: (from 5 s in, over 1.2 s, each both ways, ``push_force`` N for 0.1 s, nothing else disturbed): the push
+    #: test of ``gaitsim robustness``, whose phases a few random-time pushes miss (session 27, run W28: the
+    #: SOL 0.6 selection kept a member surviving 34 of 40 such pushes over one surviving 39); 0 = none
+    selection_push_phases: int = 0
     #: among the members that fall least: "reward" = the highest mean reward over the trials (session 14's
     #: rule); "human_likeness" = the fewest of the human-likeness rules missed by the member's unperturbed
     #: replay (gaitsim candidates' measure), then the highest mean reward. Run W10 (session 18): the highest
@@ -304,6 +309,11 @@ def _validate(s: Scenario) -> None:
         (o.patience >= 0, "optimizer.patience must be >= 0"),
         (o.selection_trials >= 0, "optimizer.selection_trials must be >= 0 (0 = no selection)"),
         (o.selection_pool >= 1, "optimizer.selection_pool must be >= 1 generation"),
+        (o.selection_push_phases >= 0, "optimizer.selection_push_phases must be >= 0 (0 = no pushes)"),
+        (
+            o.selection_push_phases == 0 or (o.selection_trials > 0 and o.push_force > 0),
+            "optimizer.selection_push_phases needs selection_trials > 0 and push_force > 0 N",
+        ),
         (
             o.selection_rank in SELECTION_RANKS,
             f"optimizer.selection_rank must be one of {', '.join(SELECTION_RANKS)}",

@@ -7,6 +7,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
+from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import Optimizer, optimize
 from gaitsim.optimize.evaluate import generation_trials
 from gaitsim.optimize.executors import InlineExecutor
@@ -15,6 +16,7 @@ from gaitsim.optimize.selection import (
     SELECTION_STREAM,
     PoolMember,
     most_robust,
+    push_trials,
     select_robust,
     selection_pool,
 )
@@ -201,3 +203,46 @@ def test_count_misses_is_the_human_likeness_of_the_replayed_walk(tmp_path):
     expected = len(assess_human_likeness(load_cycles(walk)).misses)
     assert 0 < expected < 22  # a walk that misses some rules: the count means something
     assert count_misses((scenario, shipped.params, shipped.init_state)) == expected
+
+
+def test_phase_spread_pushes_are_the_robustness_push_test_in_miniature():
+    """``selection_push_phases`` N: 2N walks, each with one push of ``push_force`` N at 5 s + 1.2 s * k / N,
+    both ways, from the member's own initial state, nothing else disturbed (session 27, run W28)."""
+    s = SMOKE.replace(optimizer={"selection_push_phases": 4})
+    trials = push_trials(s, 12)
+    pushes = [tr.perturbation.pushes for tr in trials]
+    assert [(p.time, p.force, p.duration) for (p,) in pushes] == [
+        (t, f, 0.1) for t in (5.0, 5.3, 5.6, 5.9) for f in (100.0, -100.0)
+    ]
+    assert all(not tr.offset.any() and tr.perturbation.excitation_noise == 0.0 for tr in trials)
+    assert push_trials(SMOKE, 12) == ()  # off by default: the selections of every stored run unchanged
+    for bad in ({"selection_push_phases": -1}, {"selection_push_phases": 2, "selection_trials": 0}):
+        with pytest.raises(ConfigError, match="selection_push_phases"):
+            SMOKE.replace(optimizer=bad)
+
+
+def test_a_selection_with_pushes_counts_the_pushed_walks_falls():
+    """The shipped 1.45 m/s walk as the pool's only member (the start, before any generation): unpushed it
+    walks, so every fall counted is a pushed walk's — recomputed walk by walk with the push applied."""
+    from gaitsim.optimize.job import start_point
+    from gaitsim.optimize.space import SearchSpace
+    from gaitsim.paths import reference_file
+
+    path = reference_file("solutions", "speed_1.45.h5")
+    walk = read_results(path)
+    base = walk.scenario.replace(
+        task={"duration": 6.5},
+        optimizer={"selection_trials": 1, "selection_rank": "reward", "push_force": 1500.0},
+    )
+    pushed = base.replace(optimizer={"selection_push_phases": 2})
+    start = start_point(str(path), SearchSpace.for_scenario(pushed))
+    quiet = select_robust(Optimizer(base, start=start), InlineExecutor())
+    loud = select_robust(Optimizer(pushed, start=start), InlineExecutor())
+    assert [m.label for m in loud.pool] == ["mean"] and (quiet.trials, loud.trials) == (1, 5)
+    member = loud.winner
+    expected = sum(
+        run_episode(pushed, member.params, member.init, perturbation=tr.perturbation).fell
+        for tr in push_trials(pushed, member.init.size)
+    )
+    assert quiet.winner.falls == 0 and expected >= 1
+    assert loud.winner.falls == expected

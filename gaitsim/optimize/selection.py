@@ -20,6 +20,11 @@ trials do not tell robust walks apart, and the reward is not the judge of a walk
 ``gaitsim robustness``; generation 12's best, also 0 of 8, missed 8 and survived 39 of 40. The rules are
 the analysis layer's (:mod:`gaitsim.analysis.human_likeness`); the caller hands their count in as a
 :data:`Judge` (``gaitsim.analysis.candidates.count_misses``), so optimization does not depend on analysis.
+
+With ``optimizer.selection_push_phases`` the trials also include ``gaitsim robustness``'s push test in
+miniature (:func:`push_trials`): pushes at times spread over one stride, both ways. Random-time pushes
+sample the stride's phases by chance; session 27's run W28 (SOL 0.6) selected a member that fell in 0 of
+16 trials and survived 34 of 40 phase-spread pushes, while generation 8's best, 1 of 16, survived 39.
 """
 
 from __future__ import annotations
@@ -32,11 +37,17 @@ import numpy as np
 
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import Optimizer
-from gaitsim.optimize.evaluate import Candidate, Evaluation, evaluate, generation_trials
+from gaitsim.optimize.evaluate import Candidate, Evaluation, Trial, evaluate, generation_trials
 from gaitsim.scenario import Scenario
+from gaitsim.simulation.perturbation import Perturbation, Push
 
 #: the trials' random stream: a "generation" no optimization reaches, so they are fresh draws
 SELECTION_STREAM = 10**9
+
+#: s: the selection's phase-spread pushes start after the walk has settled (as ``gaitsim robustness``'s) and
+#: cover a window longer than one stride of the shipped walks (1.0-1.2 s from 0.8 to 1.8 m/s)
+PUSH_SETTLE = 5.0
+PUSH_WINDOW = 1.2
 
 #: (scenario, params, init) -> human-likeness rules its unperturbed walk over the scenario's task misses;
 #: a top-level function, so any executor can run it
@@ -85,6 +96,20 @@ def selection_pool(optimizer: Optimizer) -> list[tuple[str, np.ndarray, np.ndarr
     return pool
 
 
+def push_trials(scenario: Scenario, size: int) -> tuple[Trial, ...]:
+    """``optimizer.selection_push_phases`` pushed walks: one push of ``push_force`` N (0.1 s) at each of that
+    many times spread evenly over :data:`PUSH_WINDOW` s from :data:`PUSH_SETTLE` s, forward and backward,
+    from the member's own initial state (``size`` values) with nothing else disturbed."""
+    o = scenario.optimizer
+    n = o.selection_push_phases
+    times = [PUSH_SETTLE + PUSH_WINDOW * k / n for k in range(n)]
+    return tuple(
+        Trial(np.zeros(size), Perturbation(pushes=(Push(time=t, force=sign * o.push_force),)))
+        for t in times
+        for sign in (1.0, -1.0)
+    )
+
+
 def most_robust(members: Sequence[PoolMember]) -> int:
     """Index of the member with the fewest falls; among those the fewest human-likeness misses (when
     judged); then the highest mean reward; then the earlier member (so the distribution mean first)."""
@@ -97,8 +122,9 @@ def most_robust(members: Sequence[PoolMember]) -> int:
 
 
 def select_robust(optimizer: Optimizer, executor: Executor, judge: Judge | None = None) -> Selection:
-    """Score :func:`selection_pool` on ``optimizer.selection_trials`` common trials of the full task and
-    choose :func:`most_robust`; with ``selection_rank = "human_likeness"`` each member is also judged."""
+    """Score :func:`selection_pool` on ``optimizer.selection_trials`` common trials of the full task (and the
+    :func:`push_trials`) and choose :func:`most_robust`; with ``selection_rank = "human_likeness"`` each
+    member is also judged."""
     scenario = optimizer.scenario
     by_likeness = scenario.optimizer.selection_rank == "human_likeness"
     if by_likeness and judge is None:
@@ -106,9 +132,10 @@ def select_robust(optimizer: Optimizer, executor: Executor, judge: Judge | None 
             'optimizer.selection_rank = "human_likeness" needs a judge of walks '
             "(gaitsim.analysis.candidates.count_misses) passed to the optimization"
         )
-    n = scenario.optimizer.selection_trials
     span = optimizer.space.init.upper - optimizer.space.init.lower
-    trials = generation_trials(scenario, SELECTION_STREAM, span, count=n)
+    trials = generation_trials(scenario, SELECTION_STREAM, span, count=scenario.optimizer.selection_trials)
+    trials += push_trials(scenario, span.size)
+    n = len(trials)
     pool = selection_pool(optimizer)
     evals: list[Evaluation] = list(
         executor.map(evaluate, [Candidate(scenario, p, i, trials) for _, p, i in pool])
