@@ -21,10 +21,12 @@ trials do not tell robust walks apart, and the reward is not the judge of a walk
 the analysis layer's (:mod:`gaitsim.analysis.human_likeness`); the caller hands their count in as a
 :data:`Judge` (``gaitsim.analysis.candidates.count_misses``), so optimization does not depend on analysis.
 
-With ``optimizer.selection_push_phases`` the trials also include ``gaitsim robustness``'s push test in
-miniature (:func:`push_trials`): pushes at times spread over one stride, both ways. Random-time pushes
-sample the stride's phases by chance; session 27's run W28 (SOL 0.6) selected a member that fell in 0 of
-16 trials and survived 34 of 40 phase-spread pushes, while generation 8's best, 1 of 16, survived 39.
+With ``optimizer.selection_push_phases`` the trials also include a proxy of ``gaitsim robustness``'s push
+test (:func:`push_trials`): pushes at fixed times spread over one stride's length, both ways. Random-time
+pushes sample the stride's phases by chance; session 27's run W28 (SOL 0.6) selected a member that fell in
+0 of 16 trials and survived 34 of 40 phase-spread pushes, while generation 8's best, 1 of 16, survived 39;
+with the proxy the selection takes a 38-of-40 member (W28b), but on SOL 0.8 it keeps a 36-of-40 one (W28c):
+the fixed times are not the walk's own stride phases.
 """
 
 from __future__ import annotations
