@@ -219,6 +219,11 @@ class OptimizerConfig:
     #: found with them is outside the table's range, so a continuation from it must carry them too; {} = none
     wider_upper: dict[str, float] = field(default_factory=dict)
 
+    @property
+    def custom_bounds(self) -> bool:
+        """Whether the scenario sets any search bound of its own (``lower``, ``upper`` or ``wider_upper``)."""
+        return bool(self.lower or self.upper or self.wider_upper)
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -344,7 +349,7 @@ def _validate(s: Scenario) -> None:
     for ok, message in checks:
         if not ok:
             raise ConfigError(message)
-    if o.lower or o.upper or o.wider_upper:
+    if o.custom_bounds:
         from gaitsim.optimize.space import SearchSpace  # validates the names and the bounds
 
         SearchSpace.for_scenario(s)

@@ -4,11 +4,18 @@ from __future__ import annotations
 
 import hashlib
 import json
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
 
-from gaitsim.optimize.defaults import condition_name, default_scenario, nearest_walk, shipped_speed_walks
+from gaitsim.optimize.defaults import (
+    condition_name,
+    default_scenario,
+    nearest_walk,
+    resolve_start,
+    shipped_speed_walks,
+)
 from gaitsim.paths import reference_file
 from gaitsim.results import read_results
 from gaitsim_cli.app import app
@@ -47,7 +54,7 @@ def test_every_shipped_weakness_walk_is_what_simulate_weak_runs_on_defaults(labe
     shipped = read_results(reference_file("solutions", f"speed_1.45_{label}.h5"))
     s = default_scenario(weakness=WEAKNESS_SET[label])
     assert shipped.scenario.to_dict() == s.to_dict()
-    seed = reference_file(*s.optimizer.start.split("/")[1:]).read_bytes()
+    seed = Path(resolve_start(s.optimizer.start)).read_bytes()
     assert hashlib.sha256(seed).hexdigest() == shipped.provenance["seeded_from_sha256"]
 
 
@@ -60,9 +67,9 @@ def test_the_severe_weakness_continues_in_strength_with_falls_charged_harder():
     shipped = read_results(reference_file("solutions", "speed_1.45_GAS0.3_SOL0.3.h5"))
     s = default_scenario(weakness={"SOL": 0.3, "GAS": 0.3}, start=middle)
     assert shipped.scenario.to_dict() == s.replace(objective={"w_fall": 3000.0}).to_dict()
-    seed = reference_file(*middle.split("/")[1:]).read_bytes()
+    seed = Path(resolve_start(middle)).read_bytes()
     assert hashlib.sha256(seed).hexdigest() == shipped.provenance["seeded_from_sha256"]
-    stage = read_results(reference_file(*middle.split("/")[1:]))
+    stage = read_results(resolve_start(middle))
     assert (
         stage.scenario.to_dict()
         == default_scenario(weakness={"SOL": 0.45, "GAS": 0.45}, start=moderate).to_dict()
@@ -98,7 +105,7 @@ def test_a_continuation_keeps_its_seed_walks_controller_options():
         {"target_speed": 0.8},
     ):
         s = default_scenario(**kwargs)
-        start = reference_file(*s.optimizer.start.split("/")[1:])
+        start = Path(resolve_start(s.optimizer.start))
         with h5py.File(start, "r") as f:
             stored = tomllib.loads(f.attrs["scenario"]).get("controller", {})
         for option in ("delays", "stance_bias", "ta_stance", "ta_late_swing"):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,6 +19,9 @@ from gaitsim.errors import ConfigError
 from gaitsim.params import ParamTable
 from gaitsim.paths import reference_file
 from gaitsim.simulation.initial_state import INIT_STATE_PARAMS
+
+if TYPE_CHECKING:
+    from gaitsim.scenario import OptimizerConfig
 
 N_CONTROL = len(CONTROL_PARAMS)
 N_INIT = len(INIT_STATE_PARAMS)
@@ -49,14 +53,13 @@ class SearchSpace:
         ``upper`` narrow named bounds (e.g. to keep a reflex loop gain below 1) inside what that leaves."""
         o = scenario.optimizer
         control = controller_table(scenario.controller)
-        if not (o.lower or o.upper or o.wider_upper):
+        if not o.custom_bounds:
             return cls(control=control)
         known = set(control.names) | set(INIT_STATE_PARAMS.names)
         unknown = sorted((set(o.lower) | set(o.upper) | set(o.wider_upper)) - known)
         if unknown:
             raise ConfigError(f"optimizer.lower/upper/wider_upper: unknown parameter(s) {unknown}")
-        control, init = _widened(control, o.wider_upper), _widened(INIT_STATE_PARAMS, o.wider_upper)
-        return cls(control=_narrowed(control, o.lower, o.upper), init=_narrowed(init, o.lower, o.upper))
+        return cls(control=_bounded(control, o), init=_bounded(INIT_STATE_PARAMS, o))
 
     def fit(self, params: np.ndarray, names: tuple[str, ...] | None = None) -> np.ndarray:
         """Controller ``params`` of another configuration made to fit this one: extra options' parameters
@@ -92,29 +95,22 @@ class SearchSpace:
         return bool(np.all(z >= 0.0) and np.all(z <= 1.0))
 
 
-def _widened(table: ParamTable, upper: dict[str, float]) -> ParamTable:
-    """``table`` with the named upper bounds raised, each above the table's own."""
+def _bounded(table: ParamTable, o: OptimizerConfig) -> ParamTable:
+    """``table`` with a scenario's bounds: each named ``wider_upper`` raises the table's upper bound (never
+    lowers it), then ``lower``/``upper`` replace a bound with one inside that range, lower < upper."""
     specs = []
     for spec in table.specs:
-        hi = upper.get(spec.name, spec.upper)
-        if hi < spec.upper:
+        top = o.wider_upper.get(spec.name, spec.upper)
+        if top < spec.upper:
             raise ConfigError(
-                f"optimizer.wider_upper of {spec.name}: {hi:g} must be above the table's {spec.upper:g} "
+                f"optimizer.wider_upper of {spec.name}: {top:g} must be above the table's {spec.upper:g} "
                 "(optimizer.upper narrows)"
             )
-        specs.append(dataclasses.replace(spec, upper=hi))
-    return ParamTable(specs)
-
-
-def _narrowed(table: ParamTable, lower: dict[str, float], upper: dict[str, float]) -> ParamTable:
-    """``table`` with the named bounds replaced, each inside the table's own, lower < upper."""
-    specs = []
-    for spec in table.specs:
-        lo, hi = lower.get(spec.name, spec.lower), upper.get(spec.name, spec.upper)
-        if not spec.lower <= lo < hi <= spec.upper:
+        lo, hi = o.lower.get(spec.name, spec.lower), o.upper.get(spec.name, top)
+        if not spec.lower <= lo < hi <= top:
             raise ConfigError(
                 f"optimizer.lower/upper of {spec.name}: [{lo:g}, {hi:g}] must be an interval inside "
-                f"[{spec.lower:g}, {spec.upper:g}]"
+                f"[{spec.lower:g}, {top:g}]"
             )
         specs.append(dataclasses.replace(spec, lower=lo, upper=hi))
     return ParamTable(specs)
