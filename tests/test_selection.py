@@ -13,10 +13,12 @@ from gaitsim.optimize.evaluate import generation_trials
 from gaitsim.optimize.executors import InlineExecutor
 from gaitsim.optimize.job import optimize_to_results
 from gaitsim.optimize.selection import (
+    FALLBACK_STRIDE,
+    PUSH_PHASE_OFFSET,
     SELECTION_STREAM,
     PoolMember,
+    member_push_trials,
     most_robust,
-    push_trials,
     select_robust,
     selection_pool,
 )
@@ -205,17 +207,44 @@ def test_count_misses_is_the_human_likeness_of_the_replayed_walk(tmp_path):
     assert count_misses((scenario, shipped.params, shipped.init_state)) == expected
 
 
-def test_phase_spread_pushes_are_the_robustness_push_test_in_miniature():
-    """``selection_push_phases`` N: 2N walks, each with one push of ``push_force`` N at 5 s + 1.2 s * k / N,
-    both ways, from the member's own initial state, nothing else disturbed (session 27, run W28)."""
-    s = SMOKE.replace(optimizer={"selection_push_phases": 4})
-    trials = push_trials(s, 12)
-    pushes = [tr.perturbation.pushes for tr in trials]
-    assert [(p.time, p.force, p.duration) for (p,) in pushes] == [
-        (t, f, 0.1) for t in (5.0, 5.3, 5.6, 5.9) for f in (100.0, -100.0)
-    ]
-    assert all(not tr.offset.any() and tr.perturbation.excitation_noise == 0.0 for tr in trials)
-    assert push_trials(SMOKE, 12) == ()  # off by default: the selections of every stored run unchanged
+def _right_strikes(time: np.ndarray, grf_y: np.ndarray, threshold: float) -> np.ndarray:
+    """Upward crossings of ``threshold`` by the right foot's vertical GRF, interpolated, that begin a loaded
+    interval of at least 0.1 s (a swing foot's taps are not strikes)."""
+    loaded = grf_y > threshold
+    up = np.flatnonzero(~loaded[:-1] & loaded[1:])
+    down = np.flatnonzero(loaded[:-1] & ~loaded[1:])
+    stance = [k for k in up if (d := down[down > k]).size == 0 or time[d[0]] - time[k] >= 0.1]
+    k = np.asarray(stance)
+    frac = (threshold - grf_y[k]) / (grf_y[k + 1] - grf_y[k])
+    return time[k] + frac * (time[k + 1] - time[k])
+
+
+def test_selection_pushes_fall_between_the_push_tests_phases_of_the_members_own_stride():
+    """``selection_push_phases`` N: 2N walks from the member's own initial state, nothing else disturbed, one
+    push of ``push_force`` N (0.1 s) each at phases (k + 0.5)/N of its undisturbed stride — from its first
+    right strike after 5 s, the median right stride time long (recomputed here from the walk's GRF) — both
+    ways; a member without a stride (its task ends before 5 s) is pushed over a 1.2 s stride from 5 s."""
+    from gaitsim.model import build_model
+    from gaitsim.paths import reference_file
+
+    walk = read_results(reference_file("solutions", "speed_1.45.h5"))
+    s = walk.scenario.replace(task={"duration": 9.0}, optimizer={"selection_push_phases": 4})
+    trials = member_push_trials((s, walk.params, walk.init_state))
+    tr = run_episode(s, walk.params, walk.init_state, record=True).trajectory
+    strikes = _right_strikes(tr.time, tr.grf[:, 0, 1], 0.1 * build_model().body_weight)
+    later = strikes[strikes >= 5.0]
+    start, period = later[0], np.median(np.diff(later))
+    assert 0.9 < period < 1.3 and len(trials) == 8  # ~1.05 s: the 1.45 m/s walk's stride
+    expected = [(start + period * (k + 0.5) / 4, f, 0.1) for k in range(4) for f in (100.0, -100.0)]
+    got = [(p.time, p.force, p.duration) for (p,) in (t.perturbation.pushes for t in trials)]
+    assert np.allclose(got, expected, atol=1e-9)
+    assert all(not t.offset.any() and t.perturbation.excitation_noise == 0.0 for t in trials)
+    short = s.replace(task={"duration": 4.0})
+    unstrided = member_push_trials((short, walk.params, walk.init_state))
+    fallback = [t.perturbation.pushes[0].time for t in unstrided]
+    assert fallback[::2] == [5.0 + 1.2 * (k + PUSH_PHASE_OFFSET) / 4 for k in range(4)]
+    assert FALLBACK_STRIDE.start == 5.0 and FALLBACK_STRIDE.period == 1.2
+    assert member_push_trials((SMOKE, walk.params, walk.init_state)) == ()  # off by default
     for bad in ({"selection_push_phases": -1}, {"selection_push_phases": 2, "selection_trials": 0}):
         with pytest.raises(ConfigError, match="selection_push_phases"):
             SMOKE.replace(optimizer=bad)
@@ -231,7 +260,7 @@ def test_a_selection_with_pushes_counts_the_pushed_walks_falls():
     path = reference_file("solutions", "speed_1.45.h5")
     walk = read_results(path)
     base = walk.scenario.replace(
-        task={"duration": 6.5},
+        task={"duration": 8.0},
         optimizer={"selection_trials": 1, "selection_rank": "reward", "push_force": 1500.0},
     )
     pushed = base.replace(optimizer={"selection_push_phases": 2})
@@ -242,7 +271,7 @@ def test_a_selection_with_pushes_counts_the_pushed_walks_falls():
     member = loud.winner
     expected = sum(
         run_episode(pushed, member.params, member.init, perturbation=tr.perturbation).fell
-        for tr in push_trials(pushed, member.init.size)
+        for tr in member_push_trials((pushed, member.params, member.init))
     )
     assert quiet.winner.falls == 0 and expected >= 1
     assert loud.winner.falls == expected

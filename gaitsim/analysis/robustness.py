@@ -5,7 +5,7 @@ Three tests, each a set of replays of one solution (``gaitsim robustness``):
 * ``initial_state``: ``trials`` replays from initial states scaled by ``1 + noise·N(0, 1)`` per value;
 * ``push``: a pelvis push of ±``push`` N for ``push_duration`` s at ``push_phases`` phases spread evenly over
   one stride (right foot strike to right foot strike, the first one after ``settle`` s of the nominal
-  replay), each phase in both directions;
+  replay; :mod:`gaitsim.simulation.stride_pushes`), each phase in both directions;
 * ``excitation_noise``: ``trials`` replays with multiplicative excitation noise of relative SD
   ``excitation_noise``, a different noise seed each.
 
@@ -21,12 +21,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from gaitsim.contact import CONTACT_LOAD, contact_events
 from gaitsim.errors import ConfigError
 from gaitsim.scenario import Scenario
-from gaitsim.simulation.perturbation import Perturbation, Push
-from gaitsim.simulation.rollout import model_for, run_episode
-from gaitsim.walking import stride_times
+from gaitsim.simulation.perturbation import Perturbation
+from gaitsim.simulation.rollout import run_episode
+from gaitsim.simulation.stride_pushes import StrideNotFound, phase_pushes, walk_stride
 
 
 @dataclass(frozen=True)
@@ -104,22 +103,6 @@ def run_trial(spec: TrialSpec) -> TrialOutcome:
     return TrialOutcome(spec.test, not out.fell, out.duration, out.speed)
 
 
-def _stride_window(scenario: Scenario, params, init, settings: RobustnessSettings) -> tuple[float, float]:
-    """(start, stride time) of the stride that is pushed, from the undisturbed replay."""
-    nominal = run_episode(scenario, params, init, duration=settings.duration, record=True)
-    if nominal.fell:
-        raise ConfigError(
-            f"the undisturbed walk falls after {nominal.duration:.2f} s of {settings.duration:g} s; "
-            "robustness is measured on walks that survive undisturbed"
-        )
-    tr = nominal.trajectory
-    strikes, _ = contact_events(tr.time, tr.grf[:, 0, 1], CONTACT_LOAD * model_for(scenario).body_weight)
-    later = strikes[strikes >= settings.settle]
-    if len(later) < 2:
-        raise ConfigError("the undisturbed walk has fewer than two right foot strikes after settling")
-    return float(later[0]), float(np.median(stride_times(later)))
-
-
 def plan_trials(
     scenario: Scenario, params: np.ndarray, init_state: np.ndarray, settings: RobustnessSettings
 ) -> list[TrialSpec]:
@@ -133,12 +116,12 @@ def plan_trials(
             init = init_state * (1.0 + settings.noise * rng.standard_normal(init_state.shape))
             specs.append(TrialSpec("initial_state", scenario, params, init, d))
     if settings.push > 0:
-        start, stride = _stride_window(scenario, params, init_state, settings)
-        for k in range(settings.push_phases):
-            t = start + stride * k / settings.push_phases
-            for sign in (1.0, -1.0):
-                push = Push(time=t, force=sign * settings.push, duration=settings.push_duration)
-                specs.append(TrialSpec("push", scenario, params, init_state, d, Perturbation(pushes=(push,))))
+        try:
+            stride = walk_stride(scenario, params, init_state, duration=d, settle=settings.settle)
+        except StrideNotFound as exc:
+            raise ConfigError(str(exc)) from None
+        for push in phase_pushes(stride, settings.push_phases, settings.push, settings.push_duration):
+            specs.append(TrialSpec("push", scenario, params, init_state, d, Perturbation(pushes=(push,))))
     if settings.excitation_noise > 0:
         for _ in range(settings.trials):
             pert = Perturbation(excitation_noise=settings.excitation_noise, seed=int(rng.integers(2**31)))

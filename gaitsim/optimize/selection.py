@@ -21,12 +21,14 @@ trials do not tell robust walks apart, and the reward is not the judge of a walk
 the analysis layer's (:mod:`gaitsim.analysis.human_likeness`); the caller hands their count in as a
 :data:`Judge` (``gaitsim.analysis.candidates.count_misses``), so optimization does not depend on analysis.
 
-With ``optimizer.selection_push_phases`` the trials also include a proxy of ``gaitsim robustness``'s push
-test (:func:`push_trials`): pushes at fixed times spread over one stride's length, both ways. Random-time
-pushes sample the stride's phases by chance; session 27's run W28 (SOL 0.6) selected a member that fell in
-0 of 16 trials and survived 34 of 40 phase-spread pushes, while generation 8's best, 1 of 16, survived 39;
-with the proxy the selection takes a 38-of-40 member (W28b), but on SOL 0.8 it keeps a 36-of-40 one (W28c):
-the fixed times are not the walk's own stride phases.
+With ``optimizer.selection_push_phases`` N each member also walks ``gaitsim robustness``'s push test in
+miniature (:func:`member_push_trials`): 2N walks, one push each at N phases of the member's own stride
+(:mod:`gaitsim.simulation.stride_pushes`), both ways. Random-time pushes sample the stride's phases by chance:
+session 27's run W28 (SOL 0.6) selected a member that fell in 0 of 16 trials and survived 34 of the test's
+40 pushes, while generation 8's best, 1 of 16, survived 39. Pushes at fixed times (5 s + 1.2 s·k/N, session
+27's first form of the option) took a 38-of-40 member there (W28b) but kept a 36-of-40 one on SOL 0.8
+(W28c): the same instant is a different phase for each walk. The selection's phases sit halfway between
+the test's ((k + 0.5)/N), so a member is not chosen on the very pushes it is then measured by.
 """
 
 from __future__ import annotations
@@ -41,15 +43,19 @@ from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import Optimizer
 from gaitsim.optimize.evaluate import Candidate, Evaluation, Trial, evaluate, generation_trials
 from gaitsim.scenario import Scenario
-from gaitsim.simulation.perturbation import Perturbation, Push
+from gaitsim.simulation.perturbation import Perturbation
+from gaitsim.simulation.stride_pushes import Stride, StrideNotFound, phase_pushes, walk_stride
 
 #: the trials' random stream: a "generation" no optimization reaches, so they are fresh draws
 SELECTION_STREAM = 10**9
 
-#: s: the selection's phase-spread pushes start after the walk has settled (as ``gaitsim robustness``'s) and
-#: cover a window longer than one stride of the shipped walks (1.0-1.2 s from 0.8 to 1.8 m/s)
+#: s: the pushed stride starts after the walk has settled, as ``gaitsim robustness``'s does
 PUSH_SETTLE = 5.0
-PUSH_WINDOW = 1.2
+#: of a phase step: the selection's pushes fall halfway between the robustness test's
+PUSH_PHASE_OFFSET = 0.5
+#: s: the stride pushed when a member's undisturbed walk has none (it falls or barely steps): about the
+#: shipped walks' stride (1.0-1.2 s from 0.8 to 1.8 m/s), so every member walks the same number of trials
+FALLBACK_STRIDE = Stride(start=PUSH_SETTLE, period=1.2)
 
 #: (scenario, params, init) -> human-likeness rules its unperturbed walk over the scenario's task misses;
 #: a top-level function, so any executor can run it
@@ -98,18 +104,21 @@ def selection_pool(optimizer: Optimizer) -> list[tuple[str, np.ndarray, np.ndarr
     return pool
 
 
-def push_trials(scenario: Scenario, size: int) -> tuple[Trial, ...]:
-    """``optimizer.selection_push_phases`` pushed walks: one push of ``push_force`` N (0.1 s) at each of that
-    many times spread evenly over :data:`PUSH_WINDOW` s from :data:`PUSH_SETTLE` s, forward and backward,
-    from the member's own initial state (``size`` values) with nothing else disturbed."""
+def member_push_trials(member: tuple[Scenario, np.ndarray, np.ndarray]) -> tuple[Trial, ...]:
+    """``optimizer.selection_push_phases`` pushed walks of one (scenario, params, init) member: one push of
+    ``push_force`` N (0.1 s) at each phase of its own undisturbed stride (:data:`FALLBACK_STRIDE` without
+    one), forward and backward, from its own initial state with nothing else disturbed; a top-level
+    function, so any executor can run it."""
+    scenario, params, init = member
     o = scenario.optimizer
-    n = o.selection_push_phases
-    times = [PUSH_SETTLE + PUSH_WINDOW * k / n for k in range(n)]
-    return tuple(
-        Trial(np.zeros(size), Perturbation(pushes=(Push(time=t, force=sign * o.push_force),)))
-        for t in times
-        for sign in (1.0, -1.0)
-    )
+    if o.selection_push_phases == 0:
+        return ()
+    try:
+        stride = walk_stride(scenario, params, init, duration=scenario.task.duration, settle=PUSH_SETTLE)
+    except StrideNotFound:
+        stride = FALLBACK_STRIDE
+    pushes = phase_pushes(stride, o.selection_push_phases, o.push_force, 0.1, offset=PUSH_PHASE_OFFSET)
+    return tuple(Trial(np.zeros(init.size), Perturbation(pushes=(push,))) for push in pushes)
 
 
 def most_robust(members: Sequence[PoolMember]) -> int:
@@ -124,9 +133,9 @@ def most_robust(members: Sequence[PoolMember]) -> int:
 
 
 def select_robust(optimizer: Optimizer, executor: Executor, judge: Judge | None = None) -> Selection:
-    """Score :func:`selection_pool` on ``optimizer.selection_trials`` common trials of the full task (and the
-    :func:`push_trials`) and choose :func:`most_robust`; with ``selection_rank = "human_likeness"`` each
-    member is also judged."""
+    """Score :func:`selection_pool` on ``optimizer.selection_trials`` common trials of the full task (and
+    each member's :func:`member_push_trials`) and choose :func:`most_robust`; with ``selection_rank =
+    "human_likeness"`` each member is also judged."""
     scenario = optimizer.scenario
     by_likeness = scenario.optimizer.selection_rank == "human_likeness"
     if by_likeness and judge is None:
@@ -136,12 +145,11 @@ def select_robust(optimizer: Optimizer, executor: Executor, judge: Judge | None 
         )
     span = optimizer.space.init.upper - optimizer.space.init.lower
     trials = generation_trials(scenario, SELECTION_STREAM, span, count=scenario.optimizer.selection_trials)
-    trials += push_trials(scenario, span.size)
-    n = len(trials)
     pool = selection_pool(optimizer)
-    evals: list[Evaluation] = list(
-        executor.map(evaluate, [Candidate(scenario, p, i, trials) for _, p, i in pool])
-    )
+    pushed = list(executor.map(member_push_trials, [(scenario, p, i) for _, p, i in pool]))
+    n = len(trials) + 2 * scenario.optimizer.selection_push_phases
+    candidates = [Candidate(scenario, p, i, trials + pt) for (_, p, i), pt in zip(pool, pushed, strict=True)]
+    evals: list[Evaluation] = list(executor.map(evaluate, candidates))
     misses: list[int | None] = [None] * len(pool)
     if by_likeness and judge is not None:
         misses = list(executor.map(judge, [(scenario, p, i) for _, p, i in pool]))
