@@ -58,6 +58,9 @@ class ControllerConfig:
     #: two more searched parameters, RF_SW_PG and RF_SW_ANGLE: RF excitation in swing on knee flexion beyond
     #: an angle (a swing-knee check through the biarticular knee extensor; docs/controller.md)
     swing_rf: bool = False
+    #: one more searched parameter, HAM_9_HOLD: the hamstrings' swing-leg brake scaled by it once the leg
+    #: retracts (the hold phase), so the late-swing knee is not held flexed by the brake (docs/controller.md)
+    ham_hold: bool = False
 
 
 @dataclass(frozen=True)

@@ -621,3 +621,36 @@ def test_ta_stance_scales_the_tibialis_servo_in_stance_only():
     np.testing.assert_array_equal(u1, u0)
     with pytest.raises(ValueError, match="expected shape"):
         ReflexController(gains, ta_stance=True)
+
+
+# ------------------------------------------------------------------------------- ham_hold option
+def test_ham_hold_scales_the_hamstrings_brake_once_the_leg_retracts():
+    from gaitsim.control.parameters import HAM_HOLD_PARAMS, controller_params
+
+    table = controller_params(swing_rf=True, ham_hold=True)
+    assert table.names[-1:] == HAM_HOLD_PARAMS.names == ("HAM_9_HOLD",) and len(table) == 40
+    # the left leg braked (alpha 0.1 rad inside alpha_tgt + alpha_delta, still swinging forward), then
+    # retracting at the same angle (dalpha > 0): the hold phase
+    k, a = D(130), D(75) - 0.1
+    stop = {"phi_knee": k, "phi_hip": a + 0.5 * k, "dphi_hip": -1.0}
+    retract = dict(stop, dphi_hip=0.5)
+    states = [obs(load=(1.0, 0.0), **_left(s)) for s in ({"phi_knee": PI}, {"phi_knee": k}, stop)]
+    gains = params(HAM_9_PG=1.0)
+    ham_9 = 2.0 * (D(5) + 0.1)  # HAM_9_PG 1 -> 2 per rad, times the leg's 5 deg + 0.1 rad inside the margin
+    p = np.concatenate([gains, [0.4]])
+    ctrl, u = run(p, *states, ham_hold=True)
+    assert ctrl.legs[L].stop_leg and not ctrl.legs[L].hold_leg
+    assert excitation(u, "hamstrings", L) == pytest.approx(0.01 + ham_9)  # braking: the whole brake
+    ctrl, u = run(p, *states, obs(load=(1.0, 0.0), **_left(retract)), ham_hold=True)
+    assert ctrl.legs[L].hold_leg
+    assert excitation(u, "hamstrings", L) == pytest.approx(0.01 + 0.4 * ham_9)  # retracting: 0.4 of it
+    assert others_silent(u, ("hamstrings", L))
+    # at its nominal 1 the option is the paper's law, bit for bit, with the other swing pathways on
+    gains = params(
+        HAM_9_PG=1.0, BFSH_9_G_HAM=1.0, BFSH_9_HAM0=1.0, VAS_10_PG=1.0, GLU_10_PG=1.0, HFL_6_PG=1.0
+    )
+    moving = [*states, obs(load=(1.0, 0.0), **_left(retract))]
+    nominal = np.concatenate([gains, HAM_HOLD_PARAMS.nominal])
+    np.testing.assert_array_equal(run(nominal, *moving, ham_hold=True)[1], run(gains, *moving)[1])
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(gains, ham_hold=True)

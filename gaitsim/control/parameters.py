@@ -249,6 +249,22 @@ SWING_RF_PARAMS = ParamTable(
 )
 """Extra searched parameters of the ``swing_rf`` controller option, appended after the others."""
 
+HAM_HOLD_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name="HAM_9_HOLD",
+            nominal=1.0,
+            lower=0.0,
+            upper=1.0,
+            unit="1",
+            doc="Share of the hamstrings' swing-leg brake (HAM_9_PG) that acts once the leg retracts, in the "
+            "hold phase (option ham_hold): the brake is a knee flexor too and holds the landing knee flexed "
+            "(docs/optimizer.md session 28); 1 = the paper's law.",
+        )
+    ]
+)
+"""Extra searched parameter of the ``ham_hold`` controller option, appended after the others."""
+
 #: the controller options that add searched parameters, in the order their parameters are appended
 CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "stance_bias": STANCE_BIAS_PARAMS,
@@ -259,6 +275,7 @@ CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "trunk_limit": TRUNK_LIMIT_PARAMS,
     "stance_extensors": STANCE_EXTENSORS_PARAMS,
     "swing_rf": SWING_RF_PARAMS,
+    "ham_hold": HAM_HOLD_PARAMS,
 }
 
 
@@ -291,10 +308,10 @@ def controller_table(options: object) -> ParamTable:
 
 def controller_params_of_size(n_values: int) -> ParamTable:
     """The controller table that has ``n_values`` parameters, where only one configuration has that
-    length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing``, ``gas_preswing`` or
-    ``trunk_limit``, 39 ``stance_extensors``, ``swing_rf`` or two of those four, and 40 ``stance_bias``,
-    ``late_stance``, three of the four or a two-parameter option with one, so such a vector needs its
-    scenario to say which: :func:`controller_params` of that scenario's options)."""
+    length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing``, ``gas_preswing``,
+    ``trunk_limit`` or ``ham_hold``, 39 ``stance_extensors``, ``swing_rf`` or two of those five, and 40
+    ``stance_bias``, ``late_stance``, three of the five or a two-parameter option with one, so such a vector
+    needs its scenario to say which: :func:`controller_params` of that scenario's options)."""
     matches = [
         table
         for flags in itertools.product((False, True), repeat=len(CONTROLLER_OPTIONS))

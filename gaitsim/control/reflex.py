@@ -105,6 +105,7 @@ class ReflexController:
         trunk_limit: bool = False,
         stance_extensors: bool = False,
         swing_rf: bool = False,
+        ham_hold: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
         table = controller_params(
@@ -116,6 +117,7 @@ class ReflexController:
             trunk_limit=trunk_limit,
             stance_extensors=stance_extensors,
             swing_rf=swing_rf,
+            ham_hold=ham_hold,
         )
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
@@ -164,6 +166,9 @@ class ReflexController:
             if swing_rf
             else None
         )
+        #: share of HAM's swing brake acting in the hold phase (``ham_hold`` option); multiplying by 1.0 is
+        #: exact, so without the option the law is unchanged bit for bit
+        self._ham_hold = self._physical[table.index("HAM_9_HOLD")] if ham_hold else 1.0
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -341,7 +346,8 @@ class ReflexController:
             glu += gate * max(glu_1_fg * sh[i + _F_GLU], 0.0)
             ham += gate * max(ham_2_fg * sh[i + _F_HAM], 0.0)
         if stop_leg:
-            ham += max(-ham_9_pg * (e_alpha - alpha_delta), 0.0)
+            # ham_hold: once the braked leg retracts (hold phase) only a share of the brake acts on
+            ham += max(-ham_9_pg * (e_alpha - alpha_delta), 0.0) * (self._ham_hold if hold_leg else 1.0)
 
         # ---- knee muscles: compliant stance knee (M1, M2), swing knee flexion and hold (M7, M8, M10)
         alpha_tgt_k = c0 - cv * sk[_VEL] - sk[_THETA]
