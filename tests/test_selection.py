@@ -77,6 +77,27 @@ def test_falls_rank_before_the_mean_reward():
     assert most_robust([_member("a", -5.0, 2), _member("b", -1.0, 3)]) == 0
 
 
+def test_a_target_speed_run_ranks_members_off_its_target_last():
+    """Run W29's GAS 0.6 pool (session 28, from its stored selection): generation 8's best fell in 2 of 56
+    trials at 1.3745 m/s, 0.076 below the 1.45 target; generation 15's in 4 at 1.4518. Within the 0.05 m/s
+    band the falls decide as before; outside it a member loses to every member inside, and at free speed
+    (no target) the speed does not count."""
+    pool = [
+        PoolMember("mean", np.zeros(1), np.zeros(1), -798.7, 9, 1.4422, 6),
+        PoolMember("generation 15", np.zeros(1), np.zeros(1), -699.8, 4, 1.4518, 7),
+        PoolMember("generation 12", np.zeros(1), np.zeros(1), -1038.0, 18, 1.4785, 7),
+        PoolMember("generation 8", np.zeros(1), np.zeros(1), -836.1, 2, 1.3745, 7),
+    ]
+    assert most_robust(pool) == 3 and most_robust(pool, None) == 3
+    assert most_robust(pool, 1.45) == 1
+    assert most_robust(pool, 1.40) == 3  # 1.3745 is within 0.05 of 1.40: the falls decide again
+    # every member off target: the falls decide among them
+    assert most_robust(pool, 1.80) == 3
+    # just inside the band (0.049 m/s slow) a member is on target
+    near = [pool[0], PoolMember("near", np.zeros(1), np.zeros(1), -1.0, 0, 1.401, 0)]
+    assert most_robust(near, 1.45) == 1
+
+
 def test_the_winner_falls_least_then_scores_highest_recomputed_walk_by_walk(finished):
     sel = select_robust(finished, InlineExecutor())
     span = finished.space.init.upper - finished.space.init.lower

@@ -13,6 +13,10 @@ session 15's run C9 (``w_knee`` 15, where walking hyperextended costs nearly as 
 selected a member that fell in 8 of 8 trials over one that fell in 1 of 8. The pool is re-scored on
 the scenario's full task, so the horizon curriculum's short generations compete fairly.
 
+At a target speed, members whose trials' mean speed lies outside the target's band
+(:data:`gaitsim.walking.TARGET_SPEED_BAND`) rank after all those inside it (session 28, run W29: GAS 0.6's
+selection had shipped a walk 0.075 m/s slow because it fell in 2 trials of 56 rather than 4).
+
 Among members that fall equally often, ``optimizer.selection_rank = "human_likeness"`` prefers the one
 whose unperturbed walk misses the fewest human-likeness rules (then the higher reward): a few selection
 trials do not tell robust walks apart, and the reward is not the judge of a walk. Session 18's run W10
@@ -42,9 +46,10 @@ import numpy as np
 from gaitsim.errors import ConfigError
 from gaitsim.optimize.cmaes import Optimizer
 from gaitsim.optimize.evaluate import Candidate, Evaluation, Trial, evaluate, generation_trials
-from gaitsim.scenario import Scenario
+from gaitsim.scenario import Scenario, is_free_speed
 from gaitsim.simulation.perturbation import Perturbation
 from gaitsim.simulation.stride_pushes import Stride, StrideNotFound, phase_pushes, walk_stride
+from gaitsim.walking import on_target
 
 #: the trials' random stream: a "generation" no optimization reaches, so they are fresh draws
 SELECTION_STREAM = 10**9
@@ -121,13 +126,18 @@ def member_push_trials(member: tuple[Scenario, np.ndarray, np.ndarray]) -> tuple
     return tuple(Trial(np.zeros(init.size), Perturbation(pushes=(push,))) for push in pushes)
 
 
-def most_robust(members: Sequence[PoolMember]) -> int:
+def most_robust(members: Sequence[PoolMember], target_speed: float | None = None) -> int:
     """Index of the member with the fewest falls; among those the fewest human-likeness misses (when
-    judged); then the highest mean reward; then the earlier member (so the distribution mean first)."""
+    judged); then the highest mean reward; then the earlier member (so the distribution mean first). With a
+    ``target_speed`` (m/s) members whose trials' mean speed lies outside its band
+    (:data:`gaitsim.walking.TARGET_SPEED_BAND`) rank after every member inside it: a target-speed run that
+    ships a walk off its target has not done its job however rarely that walk falls (session 28, run W29:
+    GAS 0.6 chose generation 8's best, 2 of 56 falls at 1.375 m/s, over generation 15's, 4 falls at 1.452)."""
 
     def key(k: int) -> tuple:
         m = members[k]
-        return (m.falls, 0 if m.misses is None else m.misses, -m.reward, k)
+        off = target_speed is not None and not on_target(m.speed, target_speed)
+        return (off, m.falls, 0 if m.misses is None else m.misses, -m.reward, k)
 
     return min(range(len(members)), key=key)
 
@@ -157,4 +167,5 @@ def select_robust(optimizer: Optimizer, executor: Executor, judge: Judge | None 
         PoolMember(label, p, i, e.reward, e.falls, e.speed, m)
         for (label, p, i), e, m in zip(pool, evals, misses, strict=True)
     )
-    return Selection(n, members, most_robust(members))
+    target = None if is_free_speed(scenario.task.target_speed) else scenario.task.target_speed
+    return Selection(n, members, most_robust(members, target))
