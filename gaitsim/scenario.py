@@ -201,11 +201,10 @@ class OptimizerConfig:
     #: its most robust (the winner's curse; pycma names the mean its best estimate). 0 = the best sample
     selection_trials: int = 0
     selection_pool: int = 8
-    #: > 0: the selection's trials also push each member at this many times spread evenly over one stride
-    #: (from 5 s in, over 1.2 s, each both ways, ``push_force`` N for 0.1 s, nothing else disturbed): a proxy
-    #: of ``gaitsim robustness``'s push test at fixed times, not the walk's own stride phases (session 27: on
-    #: W28's SOL 0.6 pool it selects a 38-of-40 member over the 34-of-40 one chosen, on SOL 0.8 the same
-    #: 36-of-40 member); 0 = none
+    #: > 0: the selection's trials also push each member at this many phases of its own undisturbed stride,
+    #: halfway between ``gaitsim robustness``'s phases, each both ways, ``push_force`` N for 0.1 s, nothing
+    #: else disturbed: the push test in miniature (session 28: on W28c's SOL 0.8 pool it selects the member
+    #: surviving 38 of the test's 40 pushes; at fixed times it had kept a 36-of-40 one); 0 = none
     selection_push_phases: int = 0
     #: among the members that fall least: "reward" = the highest mean reward over the trials (session 14's
     #: rule); "human_likeness" = the fewest of the human-likeness rules missed by the member's unperturbed

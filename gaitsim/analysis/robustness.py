@@ -25,7 +25,7 @@ from gaitsim.errors import ConfigError
 from gaitsim.scenario import Scenario
 from gaitsim.simulation.perturbation import Perturbation
 from gaitsim.simulation.rollout import run_episode
-from gaitsim.simulation.stride_pushes import StrideNotFound, phase_pushes, walk_stride
+from gaitsim.simulation.stride_pushes import SETTLE_S, StrideNotFound, phase_pushes, walk_stride
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ class RobustnessSettings:
     push_phases: int = 20  #: phases of a stride pushed at (each in both directions)
     excitation_noise: float = 0.05  #: relative SD of multiplicative excitation noise
     duration: float = 20.0  #: s each replay must walk
-    settle: float = 5.0  #: s of the nominal walk before the pushed stride starts
+    settle: float = SETTLE_S  #: s of the nominal walk before the pushed stride starts
     seed: int = 0
 
     def validate(self) -> None:

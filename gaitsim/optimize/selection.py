@@ -48,19 +48,17 @@ from gaitsim.optimize.cmaes import Optimizer
 from gaitsim.optimize.evaluate import Candidate, Evaluation, Trial, evaluate, generation_trials
 from gaitsim.scenario import Scenario, is_free_speed
 from gaitsim.simulation.perturbation import Perturbation
-from gaitsim.simulation.stride_pushes import Stride, StrideNotFound, phase_pushes, walk_stride
+from gaitsim.simulation.stride_pushes import SETTLE_S, Stride, StrideNotFound, phase_pushes, walk_stride
 from gaitsim.walking import on_target
 
 #: the trials' random stream: a "generation" no optimization reaches, so they are fresh draws
 SELECTION_STREAM = 10**9
 
-#: s: the pushed stride starts after the walk has settled, as ``gaitsim robustness``'s does
-PUSH_SETTLE = 5.0
 #: of a phase step: the selection's pushes fall halfway between the robustness test's
 PUSH_PHASE_OFFSET = 0.5
 #: s: the stride pushed when a member's undisturbed walk has none (it falls or barely steps): about the
 #: shipped walks' stride (1.0-1.2 s from 0.8 to 1.8 m/s), so every member walks the same number of trials
-FALLBACK_STRIDE = Stride(start=PUSH_SETTLE, period=1.2)
+FALLBACK_STRIDE = Stride(start=SETTLE_S, period=1.2)
 
 #: (scenario, params, init) -> human-likeness rules its unperturbed walk over the scenario's task misses;
 #: a top-level function, so any executor can run it
@@ -119,10 +117,10 @@ def member_push_trials(member: tuple[Scenario, np.ndarray, np.ndarray]) -> tuple
     if o.selection_push_phases == 0:
         return ()
     try:
-        stride = walk_stride(scenario, params, init, duration=scenario.task.duration, settle=PUSH_SETTLE)
+        stride = walk_stride(scenario, params, init, duration=scenario.task.duration)
     except StrideNotFound:
         stride = FALLBACK_STRIDE
-    pushes = phase_pushes(stride, o.selection_push_phases, o.push_force, 0.1, offset=PUSH_PHASE_OFFSET)
+    pushes = phase_pushes(stride, o.selection_push_phases, o.push_force, offset=PUSH_PHASE_OFFSET)
     return tuple(Trial(np.zeros(init.size), Perturbation(pushes=(push,))) for push in pushes)
 
 
@@ -157,7 +155,6 @@ def select_robust(optimizer: Optimizer, executor: Executor, judge: Judge | None 
     trials = generation_trials(scenario, SELECTION_STREAM, span, count=scenario.optimizer.selection_trials)
     pool = selection_pool(optimizer)
     pushed = list(executor.map(member_push_trials, [(scenario, p, i) for _, p, i in pool]))
-    n = len(trials) + 2 * scenario.optimizer.selection_push_phases
     candidates = [Candidate(scenario, p, i, trials + pt) for (_, p, i), pt in zip(pool, pushed, strict=True)]
     evals: list[Evaluation] = list(executor.map(evaluate, candidates))
     misses: list[int | None] = [None] * len(pool)
@@ -168,4 +165,4 @@ def select_robust(optimizer: Optimizer, executor: Executor, judge: Judge | None 
         for (label, p, i), e, m in zip(pool, evals, misses, strict=True)
     )
     target = None if is_free_speed(scenario.task.target_speed) else scenario.task.target_speed
-    return Selection(n, members, most_robust(members, target))
+    return Selection(len(candidates[0].trials), members, most_robust(members, target))

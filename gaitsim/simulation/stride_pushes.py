@@ -20,6 +20,9 @@ from gaitsim.simulation.perturbation import Push
 from gaitsim.simulation.rollout import model_for, run_episode
 from gaitsim.walking import stride_times
 
+#: s of the undisturbed walk before the pushed stride starts: the start's transient is over by then
+SETTLE_S = 5.0
+
 
 class StrideNotFound(ValueError):
     """The undisturbed walk has no stride to push: it falls, or strikes too rarely after settling."""
@@ -34,7 +37,12 @@ class Stride:
 
 
 def walk_stride(
-    scenario: Scenario, params: np.ndarray, init_state: np.ndarray, *, duration: float, settle: float
+    scenario: Scenario,
+    params: np.ndarray,
+    init_state: np.ndarray,
+    *,
+    duration: float,
+    settle: float = SETTLE_S,
 ) -> Stride:
     """The :class:`Stride` of the undisturbed ``duration``-second walk (:class:`StrideNotFound` without)."""
     nominal = run_episode(scenario, params, init_state, duration=duration, record=True)
@@ -52,7 +60,7 @@ def walk_stride(
 
 
 def phase_pushes(
-    stride: Stride, phases: int, force: float, push_duration: float, *, offset: float = 0.0
+    stride: Stride, phases: int, force: float, push_duration: float = Push.duration, *, offset: float = 0.0
 ) -> list[Push]:
     """``2·phases`` pushes of ``force`` N for ``push_duration`` s: each phase forward, then backward."""
     times = [stride.start + stride.period * (k + offset) / phases for k in range(phases)]
