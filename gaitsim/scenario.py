@@ -61,6 +61,10 @@ class ControllerConfig:
     #: one more searched parameter, HAM_9_HOLD: the hamstrings' swing-leg brake scaled by it once the leg
     #: retracts (the hold phase), so the late-swing knee is not held flexed by the brake (docs/controller.md)
     ham_hold: bool = False
+    #: one more searched parameter, HIP_6_SHARE: the swing leg's placement servo acts on that share of the
+    #: hip-angle error and the rest of the paper's leg-angle error, so the thigh does not overshoot while
+    #: the knee is still flexed (docs/controller.md)
+    swing_hip: bool = False
 
 
 @dataclass(frozen=True)

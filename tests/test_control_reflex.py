@@ -654,3 +654,37 @@ def test_ham_hold_scales_the_hamstrings_brake_once_the_leg_retracts():
     np.testing.assert_array_equal(run(nominal, *moving, ham_hold=True)[1], run(gains, *moving)[1])
     with pytest.raises(ValueError, match="expected shape"):
         ReflexController(gains, ham_hold=True)
+
+
+# ------------------------------------------------------------------------------- swing_hip option
+def test_swing_hip_places_the_swing_leg_on_a_share_of_the_hip_angle_error():
+    from gaitsim.control.parameters import SWING_HIP_PARAMS, controller_params
+
+    table = controller_params(ham_hold=True, swing_hip=True)
+    assert table.names[-2:] == ("HAM_9_HOLD", "HIP_6_SHARE") and len(table) == 39
+    assert SWING_HIP_PARAMS.names == ("HIP_6_SHARE",)
+    # left leg swinging, hip flexed 0.3 rad, knee flexed 0.6 rad (still flexing: flex_knee), hip flexing at
+    # 0.4 rad/s while the knee flexes at 1 rad/s: alpha = (pi - 0.3) - (pi - 0.6)/2 = pi/2
+    o = swing_left(
+        phi_hip=(PI, PI - 0.3), phi_knee=(PI, PI - 0.6), dphi_hip=(0.0, -0.4), dphi_knee=(0.0, -1.0)
+    )
+    e_alpha = PI / 2 - D(75)  # c0 = 75 deg at v = 0, theta = 0: the leg is behind its target
+    e_hip = (PI - 0.3) - (D(75) + 0.5 * D(175))  # hip_tgt = alpha_tgt + knee_tgt / 2
+    dalpha = -0.4 - 0.5 * -1.0
+    gains = params(HFL_6_PG=1.0, HFL_6_DG=1.0)  # 1 per rad, 0.1 s per rad
+    ctrl, u = run(np.concatenate([gains, [0.4]]), o, swing_hip=True)
+    assert ctrl.legs[L].swing and ctrl.physical("HIP_6_SHARE") == pytest.approx(0.4)
+    e_place = 0.6 * e_alpha + 0.4 * e_hip
+    d_place = dalpha + 0.4 * (-0.4 - dalpha)  # the same share of the hip's own rate
+    assert excitation(u, "iliopsoas", L) == pytest.approx(0.01 + e_place + 0.1 * d_place)
+    assert excitation(u, "iliopsoas", L) < excitation(
+        run(gains, o)[1], "iliopsoas", L
+    )  # flexed knee: less pull
+    assert others_silent(u, ("iliopsoas", L))
+    # at its nominal 0 the option is the paper's law, bit for bit, with the placement and hold pathways on
+    gains = params(HFL_6_PG=1.0, HFL_6_DG=1.0, GLU_6_PG=1.0, GLU_6_DG=1.0, GLU_10_PG=1.0, HAM_9_PG=1.0)
+    moving = [o, swing_left(phi_hip=(PI, PI - 0.9), phi_knee=(PI, PI - 0.3), dphi_hip=(0.0, -2.0))]
+    nominal = np.concatenate([gains, SWING_HIP_PARAMS.nominal])
+    np.testing.assert_array_equal(run(nominal, *moving, swing_hip=True)[1], run(gains, *moving)[1])
+    with pytest.raises(ValueError, match="expected shape"):
+        ReflexController(gains, swing_hip=True)

@@ -265,6 +265,23 @@ HAM_HOLD_PARAMS = ParamTable(
 )
 """Extra searched parameter of the ``ham_hold`` controller option, appended after the others."""
 
+SWING_HIP_PARAMS = ParamTable(
+    [
+        ParamSpec(
+            name="HIP_6_SHARE",
+            nominal=0.0,
+            lower=0.0,
+            upper=0.5,
+            unit="1",
+            doc="Share of the hip-angle error (to the hold phase's hip target) in the swing leg's "
+            "placement servo, HFL_6/GLU_6, the rest being the paper's leg-angle error (option swing_hip): "
+            "the leg angle reads half the knee's flexion, so a leg that reaches its target with the knee "
+            "still flexed has the thigh past the target (docs/optimizer.md session 29); 0 = the paper's law.",
+        )
+    ]
+)
+"""Extra searched parameter of the ``swing_hip`` controller option, appended after the others."""
+
 #: the controller options that add searched parameters, in the order their parameters are appended
 CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "stance_bias": STANCE_BIAS_PARAMS,
@@ -276,6 +293,7 @@ CONTROLLER_OPTIONS: dict[str, ParamTable] = {
     "stance_extensors": STANCE_EXTENSORS_PARAMS,
     "swing_rf": SWING_RF_PARAMS,
     "ham_hold": HAM_HOLD_PARAMS,
+    "swing_hip": SWING_HIP_PARAMS,
 }
 
 
@@ -309,9 +327,9 @@ def controller_table(options: object) -> ParamTable:
 def controller_params_of_size(n_values: int) -> ParamTable:
     """The controller table that has ``n_values`` parameters, where only one configuration has that
     length (37 is always the paper's; 38 is ``ta_stance``, ``ta_late_swing``, ``gas_preswing``,
-    ``trunk_limit`` or ``ham_hold``, 39 ``stance_extensors``, ``swing_rf`` or two of those five, and 40
-    ``stance_bias``, ``late_stance``, three of the five or a two-parameter option with one, so such a vector
-    needs its scenario to say which: :func:`controller_params` of that scenario's options)."""
+    ``trunk_limit``, ``ham_hold`` or ``swing_hip``, 39 ``stance_extensors``, ``swing_rf`` or two of those
+    six, and 40 ``stance_bias``, ``late_stance``, three of the six or a two-parameter option with one, so such
+    a vector needs its scenario to say which: :func:`controller_params` of that scenario's options)."""
     matches = [
         table
         for flags in itertools.product((False, True), repeat=len(CONTROLLER_OPTIONS))

@@ -106,6 +106,7 @@ class ReflexController:
         stance_extensors: bool = False,
         swing_rf: bool = False,
         ham_hold: bool = False,
+        swing_hip: bool = False,
     ) -> None:
         p = np.asarray(params, dtype=float)
         table = controller_params(
@@ -118,6 +119,7 @@ class ReflexController:
             stance_extensors=stance_extensors,
             swing_rf=swing_rf,
             ham_hold=ham_hold,
+            swing_hip=swing_hip,
         )
         if p.shape != (len(table),):
             raise ValueError(f"params: expected shape ({len(table)},), got {p.shape}")
@@ -169,6 +171,9 @@ class ReflexController:
         #: share of HAM's swing brake acting in the hold phase (``ham_hold`` option); multiplying by 1.0 is
         #: exact, so without the option the law is unchanged bit for bit
         self._ham_hold = self._physical[table.index("HAM_9_HOLD")] if ham_hold else 1.0
+        #: share of the hip-angle error in the swing placement servo (``swing_hip`` option); at 0 (or
+        #: without the option) the servo is the paper's leg-angle one and the law skips the blend
+        self._swing_hip = self._physical[table.index("HIP_6_SHARE")] if swing_hip else 0.0
         self._table = table
         if self.delays:
             self.delay_steps = {j: delay_steps(d, self.control_dt) for j, d in NEURAL_DELAYS_S.items()}
@@ -332,8 +337,15 @@ class ReflexController:
             glu_3 = trunk_gate * max(glu_3_pg * e_theta + glu_3_dg * dtheta, 0.0)
         glu = base + glu_3
         if place_gate != 0.0:
-            hfl += place_gate * max(hfl_6_pg * e_alpha + hfl_6_dg * dalpha, 0.0)
-            glu += place_gate * max(-glu_6_pg * e_alpha - glu_6_dg * dalpha, 0.0)
+            e_place, d_place = e_alpha, dalpha
+            if self._swing_hip:
+                # swing_hip: part of the error on the hip angle itself (phi_hip = alpha + phi_knee/2, so
+                # the hip's error minus the leg's is half the knee's distance from knee_tgt)
+                w = self._swing_hip
+                e_place = e_alpha + w * (e_hip - e_alpha)
+                d_place = dalpha + w * 0.5 * sh[i + _DPHI_KNEE]
+            hfl += place_gate * max(hfl_6_pg * e_place + hfl_6_dg * d_place, 0.0)
+            glu += place_gate * max(-glu_6_pg * e_place - glu_6_dg * d_place, 0.0)
         if hold_leg:
             hfl += max(hfl_10_pg * e_hip, 0.0)
             glu += max(-glu_10_pg * e_hip, 0.0)
