@@ -97,13 +97,13 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
         "speed_1.45_GAS0.3_SOL0.3",
     ]  # the full-strength control is the shipped speed_1.45.h5 itself
     by_name = {c.name: c.scenario for c in plan}
-    # every condition is one stage of exactly what `gaitsim simulate --weak` runs on defaults (session 25,
-    # from run PO27) from the 1.45 m/s walk; the severe case from the committed SOL+GAS 0.45 stage with a fall
-    # charged 3x (no walk was found without)
+    # every condition is one stage of exactly what `gaitsim simulate --weak` runs on defaults (session 29,
+    # run W30, from run KN3) from the 1.45 m/s walk; the severe case from the committed SOL+GAS 0.45 walk
+    # (its second stage) with a fall charged 3x (session 25: no walk was found without)
     from gaitsim.optimize.defaults import default_scenario
 
     walk = reference_file("solutions", "speed_1.45.h5").resolve()
-    middle = reference_file("candidates", "W25_speed_1.45_GAS0.45_SOL0.45.h5").resolve()
+    middle = reference_file("candidates", "W30_speed_1.45_GAS0.45_SOL0.45_stage2.h5").resolve()
     for name, scenario in by_name.items():
         planned = scenario.to_dict()
         severe = name == "speed_1.45_GAS0.3_SOL0.3"
@@ -114,10 +114,12 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
         assert Path(planned["optimizer"].pop("start")).resolve() == (middle if severe else walk), name
         default["optimizer"].pop("start")
         assert planned == default, name
-    # the weakness recipe: walk_target.toml's speed term doubled, 6 walks per candidate, 16 selection trials
+    # the weakness recipe: 6 walks per candidate, sigma0 0.01, 16 selection trials and 40 pushed walks per
+    # pool member, walk_target.toml's speed term (1000) and fall charge (2000)
     assert {(s.optimizer.evaluations, s.optimizer.selection_trials) for s in by_name.values()} == {(6, 16)}
+    assert {(s.optimizer.sigma0, s.optimizer.selection_push_phases) for s in by_name.values()} == {(0.01, 20)}
     assert {s.objective.w_speed for s in by_name.values()} == {1000.0}
-    assert [s.objective.w_fall for s in by_name.values()] == [1000.0] * 5 + [3000.0]
+    assert [s.objective.w_fall for s in by_name.values()] == [2000.0] * 5 + [3000.0]
     assert all(s.optimizer.selection_rank == "human_likeness" for s in by_name.values())  # walk_target.toml's
     assert {c.scenario.task.target_speed for c in plan} == {1.45}
     assert {c.scenario.model.muscle for c in plan} == {"compliant"}  # walk_target.toml
@@ -125,6 +127,7 @@ def test_the_shipped_weakness_set_plans_the_papers_runs(tmp_path):
     # another walk
     controllers = [c.scenario.controller for c in plan]
     assert all(k.ta_stance and k.gas_preswing and k.late_stance and k.stance_extensors for k in controllers)
+    assert all(k.swing_rf and k.ham_hold and not k.swing_hip for k in controllers)
 
 
 def test_the_shipped_speed_sweep_plans_each_speed_from_its_neighbour_s_chain(tmp_path):

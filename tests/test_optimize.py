@@ -240,19 +240,19 @@ def test_fit_carries_controller_values_over_by_name_between_option_tables():
     assert fitted["SOL_0_ST"] == 0.1  # the new option's nominal
     plain = SearchSpace.for_scenario(s)
     np.testing.assert_array_equal(plain.fit(seed, ta_only.names), seed[:37])  # the extra value is dropped
-    # 38 values are ta_stance's, ta_late_swing's, gas_preswing's, trunk_limit's or ham_hold's: without names
-    # refused, not guessed
-    with pytest.raises(ValueError, match="fit 5 controller configurations"):
+    # 38 values are ta_stance's, ta_late_swing's, gas_preswing's, trunk_limit's, ham_hold's or swing_hip's:
+    # without names refused, not guessed
+    with pytest.raises(ValueError, match="fit 6 controller configurations"):
         plain.fit(seed)
     late = SearchSpace.for_scenario(s.replace(controller={"ta_late_swing": True}))
     fitted = dict(zip(late.control.names, late.fit(seed, ta_only.names), strict=True))
     assert fitted["TA_10_OFF"] == 0.0 and "TA_5_ST" not in fitted  # nominal: the paper's servo
     # a vector of the space's own length is in its layout; 40 values are stance_bias's, late_stance's,
-    # three of the five one-parameter options together, or stance_extensors or swing_rf with one of them
-    # (2 + 10 + 10 = 22 ways): refused without names, mapped with them
+    # three of the six one-parameter options together, or stance_extensors or swing_rf with one of them
+    # (2 + 12 + 20 = 34 ways): refused without names, mapped with them
     np.testing.assert_array_equal(late.fit(seed), seed)
     bias = controller_params(stance_bias=True)
-    with pytest.raises(ValueError, match="fit 22 controller configurations"):
+    with pytest.raises(ValueError, match="fit 34 controller configurations"):
         both.fit(np.ones(len(bias)))
     assert list(both.fit(np.ones(len(bias)), bias.names)[-1:]) == [1.0]  # TA_5_ST at its nominal
     with pytest.raises(ValueError, match="match no controller configuration"):

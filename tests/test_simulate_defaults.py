@@ -49,8 +49,8 @@ WEAKNESS_SET = {
 
 @pytest.mark.parametrize("label", WEAKNESS_SET)
 def test_every_shipped_weakness_walk_is_what_simulate_weak_runs_on_defaults(label):
-    """``gaitsim simulate --weak ...`` on defaults is the scenario each shipped weakness walk ran (session 25:
-    one stage each from the shipped 1.45 m/s walk), started from the same bytes."""
+    """``gaitsim simulate --weak ...`` on defaults is the scenario each shipped weakness walk ran (session 29,
+    run W30: one stage each from the shipped 1.45 m/s walk), started from the same bytes."""
     shipped = read_results(reference_file("solutions", f"speed_1.45_{label}.h5"))
     s = default_scenario(weakness=WEAKNESS_SET[label])
     assert shipped.scenario.to_dict() == s.to_dict()
@@ -61,19 +61,31 @@ def test_every_shipped_weakness_walk_is_what_simulate_weak_runs_on_defaults(labe
 def test_the_severe_weakness_continues_in_strength_with_falls_charged_harder():
     """SOL+GAS 0.3: one stage of the default recipe from the 1.45 m/s, SOL+GAS 0.6 or 0.45 walk found no walk
     (session 25: best falls at 6.1, 6.8, 8.1 s); the shipped one is that recipe with a fall charged 3x, from
-    the committed 0.45 stage, which is the recipe as it is from the shipped SOL+GAS 0.6 walk."""
+    the committed 0.45 walk: two stages of the recipe as it is from the shipped SOL+GAS 0.6 walk (session 29:
+    the first ended at 1.19 m/s, the second, ``--init`` the first, at 1.47)."""
     moderate = "reference_data/solutions/speed_1.45_GAS0.6_SOL0.6.h5"
-    middle = "reference_data/candidates/W25_speed_1.45_GAS0.45_SOL0.45.h5"
+    first = "reference_data/candidates/W30_speed_1.45_GAS0.45_SOL0.45.h5"
+    middle = "reference_data/candidates/W30_speed_1.45_GAS0.45_SOL0.45_stage2.h5"
     shipped = read_results(reference_file("solutions", "speed_1.45_GAS0.3_SOL0.3.h5"))
     s = default_scenario(weakness={"SOL": 0.3, "GAS": 0.3}, start=middle)
     assert shipped.scenario.to_dict() == s.replace(objective={"w_fall": 3000.0}).to_dict()
-    seed = Path(resolve_start(middle)).read_bytes()
-    assert hashlib.sha256(seed).hexdigest() == shipped.provenance["seeded_from_sha256"]
-    stage = read_results(resolve_start(middle))
-    assert (
-        stage.scenario.to_dict()
-        == default_scenario(weakness={"SOL": 0.45, "GAS": 0.45}, start=moderate).to_dict()
-    )
+    chain = ((shipped, middle), (read_results(resolve_start(middle)), first))
+    for stage, seed_path in (*chain, (read_results(resolve_start(first)), moderate)):
+        seed = Path(resolve_start(seed_path)).read_bytes()
+        assert hashlib.sha256(seed).hexdigest() == stage.provenance["seeded_from_sha256"]
+    for stage, start in ((middle, first), (first, moderate)):
+        ran = read_results(resolve_start(stage)).scenario  # by `gaitsim simulate --weak SOL=0.45 ...`
+        default = default_scenario(weakness={"SOL": 0.45, "GAS": 0.45}, start=start)
+        assert _by_muscle(ran) == _by_muscle(default), stage
+
+
+def _by_muscle(s) -> dict:
+    """A scenario as data with its weakness by muscle (``SOL`` = ``soleus_r`` and ``soleus_l``)."""
+    from gaitsim.model.weakness import resolve_weakness
+
+    d = s.to_dict()
+    d["model"]["weakness"] = resolve_weakness(s.model.weakness)
+    return d
 
 
 def test_a_weakness_runs_the_robust_recipe_and_a_speed_alone_does_not():
@@ -87,9 +99,10 @@ def test_a_weakness_runs_the_robust_recipe_and_a_speed_alone_does_not():
     one, other = by_muscle.to_dict(), s.to_dict()
     one["model"].pop("weakness"), other["model"].pop("weakness")
     assert one == other  # the same name, recipe and start, however the muscles are named
-    assert (s.objective.w_speed, s.optimizer.evaluations, s.optimizer.selection_trials) == (1000.0, 6, 16)
+    assert (s.objective.w_speed, s.optimizer.evaluations, s.optimizer.sigma0) == (1000.0, 6, 0.01)
+    assert s.optimizer.selection_trials == 16
     plain = default_scenario(target_speed=1.45)
-    assert plain.objective.w_speed == 500.0 and plain.optimizer.evaluations == 4
+    assert (plain.optimizer.evaluations, plain.optimizer.sigma0) == (4, 0.02)
 
 
 def test_a_continuation_keeps_its_seed_walks_controller_options():
@@ -227,3 +240,9 @@ def test_a_seed_walk_keeps_the_bounds_it_meets_and_no_others():
     for name, bound in base.upper.items():
         if name in value:
             assert (name in upper) == (value[name] <= bound), name
+    # a walk the search left on a bound meets it, though the unit cube's map puts it a rounding past
+    on_bound = reference_file("candidates", "W30_speed_1.45_GAS0.45_SOL0.45_stage2.h5")
+    res = read_results(on_bound)
+    value = dict(zip(controller_table(res.scenario.controller).names, res.params, strict=True))
+    assert 1.2 < value["theta_tgt"] < 1.2 + 1e-12 and base.upper["theta_tgt"] == 1.2
+    assert seed_bounds(on_bound, base.lower, base.upper)[1]["theta_tgt"] == 1.2

@@ -56,7 +56,13 @@ def test_a_speed_short_of_its_target_runs_further_stages_and_the_next_speed_star
 
     base = load_scenario(reference_file(*TARGET_SCENARIO)).replace(
         task={"duration": 0.5},
-        optimizer={"popsize": 4, "generations": 1, "evaluations": 1, "selection_trials": 0},
+        optimizer={
+            "popsize": 4,
+            "generations": 1,
+            "evaluations": 1,
+            "selection_trials": 0,
+            "selection_push_phases": 0,
+        },
     )
     seed = reference_file("solutions", "speed_1.45.h5")  # walks: a stage ends on its feet
     steps = plan_sweep([1.0, 0.8], 1.45, seed, tmp_path / "sweep")

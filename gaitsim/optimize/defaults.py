@@ -34,10 +34,14 @@ TARGET_SCENARIO = ("scenarios", "walk_target.toml")
 #: 1.45 m/s walk, SOL 0.6 with walk_target.toml as it is ended robust but 0.062 m/s slow (run W13: 1.388);
 #: with the speed term doubled, 6 walks per candidate, a smaller step and 16 selection trials, one stage
 #: walked 1.432 m/s, 100/100/100 % robust — the recipe the weakness batch's second stages used (run W13b).
+#: Since session 29 walk_target.toml's own speed term is 1000 (run SR14's recipe); the weakness recipe keeps
+#: it stated, so that it stays what the weakness set ran whatever the target scenario's becomes.
 WEAKNESS_RECIPE: dict[str, dict[str, float]] = {
     "objective": {"w_speed": 1000.0},
     "optimizer": {"evaluations": 6, "sigma0": 0.01, "selection_trials": 16},
 }
+#: normalized units: how far past a bound a value the search left on it may sit (float rounding only)
+_ON_BOUND = 1e-9
 _SHIPPED_SPEED = re.compile(r"^speed_(\d+(?:\.\d+)?)\.h5$")
 
 
@@ -120,14 +124,16 @@ def seed_bounds(
     bounds keep a family of walks (docs/optimizer.md, sessions 12 and 17); a walk of another family —
     without the bounded option's parameter (``TA_5_ST`` of ``ta_stance``), or outside a bound (a
     session-10 walk leaning past ``theta_tgt`` 1.2) — would be clipped on the first generation to a walk
-    nobody found, so its run keeps only the bounds it already meets."""
+    nobody found, so its run keeps only the bounds it already meets. A value the search left on a bound meets
+    it: mapped back from the unit cube it can sit a rounding past it (``theta_tgt`` 1.2000000000000002 for
+    1.2, the severe case's start in session 29)."""
     res = read_results(path)
     stored = res.scenario
     table = controller_table(stored.controller) if stored else controller_params_of_size(res.params.size)
     values = dict(zip(table.names, res.params, strict=True))
     values |= dict(zip(INIT_STATE_PARAMS.names, res.init_state, strict=True))
-    kept_lower = {k: v for k, v in lower.items() if k in values and values[k] >= v}
-    kept_upper = {k: v for k, v in upper.items() if k in values and values[k] <= v}
+    kept_lower = {k: v for k, v in lower.items() if k in values and values[k] >= v - _ON_BOUND}
+    kept_upper = {k: v for k, v in upper.items() if k in values and values[k] <= v + _ON_BOUND}
     return kept_lower, kept_upper
 
 
