@@ -89,16 +89,13 @@ def _by_muscle(s) -> dict:
 
 
 def test_a_weakness_runs_the_robust_recipe_and_a_speed_alone_does_not():
-    from gaitsim.model.weakness import resolve_weakness
-
     by_muscle = default_scenario(
         weakness={"soleus_r": 0.6, "soleus_l": 0.6, "gastroc_r": 0.6, "gastroc_l": 0.6}
     )
     s = default_scenario(weakness={"SOL": 0.6, "GAS": 0.6})
-    assert resolve_weakness(by_muscle.model.weakness) == resolve_weakness(s.model.weakness)
-    one, other = by_muscle.to_dict(), s.to_dict()
-    one["model"].pop("weakness"), other["model"].pop("weakness")
-    assert one == other  # the same name, recipe and start, however the muscles are named
+    assert _by_muscle(by_muscle) == _by_muscle(
+        s
+    )  # the same name, recipe and start, however the muscles are named
     assert (s.objective.w_speed, s.optimizer.evaluations, s.optimizer.sigma0) == (1000.0, 6, 0.01)
     assert s.optimizer.selection_trials == 16
     plain = default_scenario(target_speed=1.45)

@@ -338,10 +338,10 @@ class ReflexController:
         glu = base + glu_3
         if place_gate != 0.0:
             e_place, d_place = e_alpha, dalpha
-            if self._swing_hip:
+            w = self._swing_hip
+            if w:
                 # swing_hip: part of the error on the hip angle itself (phi_hip = alpha + phi_knee/2, so
                 # the hip's error minus the leg's is half the knee's distance from knee_tgt)
-                w = self._swing_hip
                 e_place = e_alpha + w * (e_hip - e_alpha)
                 d_place = dalpha + w * 0.5 * sh[i + _DPHI_KNEE]
             hfl += place_gate * max(hfl_6_pg * e_place + hfl_6_dg * d_place, 0.0)

@@ -81,7 +81,10 @@ class SearchSpace:
         return (x - self.lower) / (self.upper - self.lower)
 
     def from_unit(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Unit-cube point (49,) -> (controller params (37,), initial state (12,)), clipped to bounds."""
+        """Unit-cube point (49,) -> (controller params (37,), initial state (12,)), clipped to the cube. A
+        point on an upper face can map a rounding past the bound (``theta_tgt`` 1.2000000000000002 for 1.2):
+        left so, since every optimization so far ran this map, and ``seed_bounds`` reads such a value as on
+        the bound."""
         z = np.clip(np.asarray(z, dtype=float), 0.0, 1.0)
         x = self.lower + z * (self.upper - self.lower)
         return x[: len(self.control)].copy(), x[len(self.control) :].copy()
